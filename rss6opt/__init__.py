@@ -1,0 +1,31 @@
+"""rss6opt: kinematics, workspace and proper actuator motion range of 6-RSS parallel robots.
+
+The main entry points::
+
+    import rss6opt
+    robot = rss6opt.load_robot("problems/robots/paper.yaml")
+    theta = robot.ik(robot.home.pose)
+"""
+
+from . import formulations  # noqa: F401  (registers DK methods and problem families)
+from .config import load_problem
+from .errors import (
+    CodegenError,
+    InputError,
+    ProblemFileError,
+    Rss6optError,
+    SolveError,
+    SolverFailed,
+    UnreachablePoseError,
+)
+from .geometry import Geometry
+from .kinematics import Kinematics
+from .robot import HomePose, Robot, load_robot
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "CodegenError", "Geometry", "HomePose", "InputError", "Kinematics", "ProblemFileError",
+    "Robot", "Rss6optError", "SolveError", "SolverFailed", "UnreachablePoseError",
+    "load_problem", "load_robot", "__version__",
+]

@@ -1,0 +1,200 @@
+"""Command line: ``python -m rss6opt {validate,info,solve,compare,schema} ...``.
+
+Exit codes: 0 success, 1 a solve that failed (or a result that is not verified), 2 bad input.
+No traceback unless ``--debug``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import traceback
+import warnings
+
+import numpy as np
+
+from .config import GeometryWarning, RobotConfig, load_file, schema_text
+from .errors import InputError, Rss6optError, SolveError
+
+EXIT_OK, EXIT_FAILED, EXIT_INPUT = 0, 1, 2
+
+
+def _print_warning(message, category, filename, lineno, file=None, line=None):
+    if issubclass(category, GeometryWarning):
+        print(f"warning: {message}", file=sys.stderr)
+    else:  # pragma: no cover - library warnings keep their usual form
+        print(f"warning: {category.__name__}: {message}", file=sys.stderr)
+
+
+# ---------------------------------------------------------------------------- commands
+def cmd_validate(args) -> int:
+    failed = 0
+    for path in args.files:
+        try:
+            obj = load_file(path)
+        except InputError as exc:
+            print(str(exc), file=sys.stderr)
+            failed += 1
+            continue
+        what = "robot" if isinstance(obj, RobotConfig) else f"{obj.kind} problem"
+        print(f"{path}: ok ({what})")
+    return EXIT_INPUT if failed else EXIT_OK
+
+
+def cmd_info(args) -> int:
+    from .robot import Robot
+
+    obj = load_file(args.file)
+    cfg = obj if isinstance(obj, RobotConfig) else obj.robot
+    robot = Robot.from_config(cfg)
+    print(robot_info(robot, home=not args.no_home))
+    return EXIT_OK
+
+
+def robot_info(robot, home: bool = True) -> str:
+    """A text table of the chains, lengths, axes, symmetry and home pose."""
+    from .geometry import find_symmetries
+
+    g = robot.geometry
+    lines = [f"robot '{g.name}' (parameter hash {g.parameter_hash})"]
+    if g.description:
+        lines.append(g.description)
+    head = (f"{'chain':>5} {'B_i (mm, world)':>26} {'axis w_i':>22} {'l_TB':>7} {'l_AT':>7} "
+            f"{'A_i (mm, platform)':>26} {'theta0':>16}")
+    lines += [head, "-" * len(head)]
+
+    def v3(x, fmt="{:8.2f}"):
+        return "(" + ", ".join(fmt.format(c) for c in x) + ")"
+
+    for i in range(6):
+        lines.append(
+            f"{i + 1:>5} {v3(g.base_joints[i]):>26} {v3(g.axes[i], '{:6.3f}'):>22} "
+            f"{g.crank_lengths[i]:7.2f} {g.rod_lengths[i]:7.2f} {v3(g.platform_joints[i]):>26} "
+            f"{g.theta0[i]:+8.4f} ({np.degrees(g.theta0[i]):+6.1f} deg)"
+        )
+    lines.append(f"L_c (mean platform-joint radius): {g.characteristic_length:.3f} mm")
+    syms = find_symmetries(g)
+    if syms:
+        lines.append(f"symmetry: {len(syms)} operations besides the identity")
+        lines += [f"  - {s.describe()}" for s in syms]
+    else:
+        lines.append("symmetry: none found (axes not all along z, or no rotation/mirror fits)")
+    if home:
+        try:
+            h = robot.home
+            signs = "[" + ", ".join("+" if s > 0 else "-" for s in h.working_mode) + "]"
+            lines.append(
+                "home pose (theta = 0): [" + ", ".join(f"{x:.6g}" for x in h.pose) + "]"
+            )
+            lines.append(
+                f"  sign(J1) = {signs}, sign(det J2) = {'+' if h.assembly_mode > 0 else '-'}, "
+                f"det J2 scaled = {h.det_j2_scaled:.4g}, {h.iterations} Newton iterations"
+            )
+        except SolveError as exc:
+            lines.append(f"home pose: not found ({exc})")
+    return "\n".join(lines)
+
+
+def cmd_solve(args, comparison: bool = False) -> int:
+    from .config import load_problem
+    from .pipeline import run
+
+    problem = load_problem(args.file)
+    progress = sys.stderr.isatty() and not args.quiet
+    result, files = run(problem, args.output, progress=progress, comparison=comparison)
+    if not args.quiet:
+        for f in files:
+            print(f"wrote {f}")
+    line = f"{args.file}: {result.status.value}: {result.reason}"
+    if result.success:
+        print(line)
+        return EXIT_OK
+    print(line, file=sys.stderr)
+    return EXIT_FAILED
+
+
+def cmd_schema(args) -> int:
+    text = schema_text()
+    if args.output:
+        from .results import write_text_atomic
+
+        write_text_atomic(args.output, text)
+        print(f"wrote {args.output}")
+    else:
+        sys.stdout.write(text)
+    return EXIT_OK
+
+
+# ---------------------------------------------------------------------------- parser
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="rss6opt",
+        description="Kinematics, workspace and proper actuator motion range of 6-RSS robots.",
+    )
+    parser.add_argument("--debug", action="store_true", help="show tracebacks on errors")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    p = sub.add_parser("validate", help="check robot or problem files (exit 2 on errors)")
+    p.add_argument("files", nargs="+", metavar="FILE")
+    p.set_defaults(func=cmd_validate)
+
+    p = sub.add_parser("info", help="print a robot's chains, symmetry and home pose")
+    p.add_argument("file", metavar="FILE", help="robot file or problem file")
+    p.add_argument("--no-home", action="store_true", help="skip the home-pose computation")
+    p.set_defaults(func=cmd_info)
+
+    for name, comparison, text in (
+        ("solve", False, "solve a problem file and write its results"),
+        ("compare", True, "run every formulation of a problem side by side"),
+    ):
+        p = sub.add_parser(name, help=text)
+        p.add_argument("file", metavar="FILE")
+        p.add_argument("-o", "--output", metavar="DIR", help="output directory "
+                       "(default: the file's output_dir, else results/<name>)")
+        p.add_argument("-q", "--quiet", action="store_true", help="no progress, no file list")
+        p.set_defaults(func=lambda a, c=comparison: cmd_solve(a, comparison=c))
+
+    p = sub.add_parser("schema", help="print or write the JSON schema of the files")
+    p.add_argument("-o", "--output", metavar="FILE")
+    p.set_defaults(func=cmd_schema)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the CLI; returns the exit code (0 ok, 1 failed solve, 2 bad input)."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    old_show = warnings.showwarning
+    warnings.showwarning = _print_warning
+    try:
+        return args.func(args)
+    except InputError as exc:
+        if args.debug:
+            traceback.print_exc()
+        print(f"error: {exc}" if "\n" not in str(exc) else str(exc), file=sys.stderr)
+        return EXIT_INPUT
+    except Rss6optError as exc:
+        if args.debug:
+            traceback.print_exc()
+        print(f"error: {exc}", file=sys.stderr)
+        return EXIT_FAILED
+    except KeyboardInterrupt:
+        print("interrupted; results written so far are complete, nothing half-written",
+              file=sys.stderr)
+        return 130
+    except Exception as exc:  # a bug: say so in one line, traceback with --debug
+        if args.debug:
+            traceback.print_exc()
+        print(f"internal error: {type(exc).__name__}: {exc} (run with --debug for the "
+              "traceback and report it)", file=sys.stderr)
+        return EXIT_FAILED
+    finally:
+        warnings.showwarning = old_show
+
+
+def console_main() -> None:  # pragma: no cover - entry point
+    sys.exit(main())
+
+
+if __name__ == "__main__":  # pragma: no cover
+    console_main()

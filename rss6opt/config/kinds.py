@@ -1,0 +1,1 @@
+"""Imports every problem-kind schema so that each registers itself in ``PROBLEM_KINDS``."""

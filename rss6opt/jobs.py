@@ -1,0 +1,1 @@
+"""Imports the module of every problem kind that can be solved, so that each registers its job."""

@@ -1,0 +1,79 @@
+"""From a problem file to result files: build → solve → report, one registered job per kind.
+
+Each problem kind registers a :class:`Job`: ``build(problem) -> built`` (no solving),
+``solve(built, progress) -> Result`` (no printing, no files) and ``report(result, built, out_dir)
+-> files`` (``result.json`` and plots). Comparisons (``rss6opt compare``) register the same way.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from .config import ProblemBase, problem_source
+from .errors import InputError
+from .solve import Result
+
+
+@dataclass(frozen=True)
+class Job:
+    """How one problem kind is built, solved and reported."""
+
+    kind: str
+    build: Callable[[ProblemBase], Any]
+    solve: Callable[..., Result]
+    report: Callable[[Result, Any, Path], list[Path]]
+
+
+JOBS: dict[str, Job] = {}
+COMPARISONS: dict[str, Job] = {}
+
+
+def register_job(kind: str, build, solve, report, comparison: bool = False) -> Job:
+    """Register the job of a problem kind (or, with ``comparison``, of ``rss6opt compare``)."""
+    job = Job(kind, build, solve, report)
+    (COMPARISONS if comparison else JOBS)[kind] = job
+    return job
+
+
+def output_dir(problem: ProblemBase, override: str | Path | None = None) -> Path:
+    """``override``, else the file's ``output_dir`` (relative to the file), else results/<name>."""
+    if override is not None:
+        return Path(override)
+    if problem.output_dir:
+        src = problem_source(problem)
+        base = src.parent if src else Path.cwd()
+        return (base / problem.output_dir).resolve()
+    return Path("results") / str(problem.name)
+
+
+def _lookup(kind: str, table: dict[str, Job], verb: str) -> Job:
+    _import_jobs()
+    if kind not in table:
+        available = ", ".join(sorted(table)) or "none yet"
+        raise InputError(f"kind: '{kind}' problems cannot be run with '{verb}' "
+                         f"(available: {available})")
+    return table[kind]
+
+
+def run(problem: ProblemBase, out_dir: str | Path | None = None, progress: bool = False,
+        comparison: bool = False) -> tuple[Result, list[Path]]:
+    """Build, solve and report one problem; returns the result and the files written."""
+    job = _lookup(problem.kind, COMPARISONS if comparison else JOBS,
+                  "compare" if comparison else "solve")
+    t0 = time.perf_counter()
+    built = job.build(problem)
+    t_build = time.perf_counter() - t0
+    result = job.solve(built, progress=progress)
+    result.timings.setdefault("build", t_build)
+    result.timings["total"] = time.perf_counter() - t0
+    files = job.report(result, built, output_dir(problem, out_dir))
+    return result, files
+
+
+def _import_jobs() -> None:
+    # Jobs live beside their formulations and reports; importing registers them.
+    from . import jobs  # noqa: F401

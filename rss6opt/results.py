@@ -1,0 +1,180 @@
+"""Result files: atomic writes, JSON conversion, versions, CSV and markdown tables.
+
+Every file is written to a temporary file in the target directory and renamed over the
+target, so an interrupted run never leaves a half-written result.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import os
+import platform
+import sys
+import tempfile
+from collections.abc import Iterable, Sequence
+from datetime import datetime, timezone
+from enum import Enum
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .solve import Result
+
+
+def _atomic_write_bytes(path: Path, data: bytes) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except FileNotFoundError:
+            pass
+        raise
+    return path
+
+
+def write_text_atomic(path: str | Path, text: str) -> Path:
+    """Write text atomically (temporary file, then rename)."""
+    return _atomic_write_bytes(Path(path), text.encode("utf-8"))
+
+
+def to_jsonable(obj: Any) -> Any:
+    """Plain JSON types from numpy arrays, enums, paths; non-finite floats become ``None``."""
+    if isinstance(obj, dict):
+        return {str(k): to_jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [to_jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return to_jsonable(obj.tolist())
+    if isinstance(obj, Enum):
+        return obj.value
+    if isinstance(obj, (np.bool_, bool)):
+        return bool(obj)
+    if isinstance(obj, (np.integer,)):
+        return int(obj)
+    if isinstance(obj, (float, np.floating)):
+        f = float(obj)
+        return f if math.isfinite(f) else None
+    if isinstance(obj, Path):
+        return str(obj)
+    if hasattr(obj, "model_dump"):
+        return to_jsonable(obj.model_dump(mode="json"))
+    return obj
+
+
+def write_json_atomic(path: str | Path, data: Any) -> Path:
+    """Write ``data`` as indented JSON, atomically."""
+    text = json.dumps(to_jsonable(data), indent=2, allow_nan=False) + "\n"
+    return write_text_atomic(path, text)
+
+
+def write_csv_atomic(path: str | Path, rows: Sequence[dict], columns: Sequence[str] | None = None
+                     ) -> Path:
+    """Write rows of dicts as CSV, atomically."""
+    columns = list(columns or (rows[0].keys() if rows else []))
+    buf = io.StringIO()
+    writer = csv.DictWriter(buf, fieldnames=columns, extrasaction="ignore", lineterminator="\n")
+    writer.writeheader()
+    for row in rows:
+        writer.writerow({k: _cell(row.get(k)) for k in columns})
+    return write_text_atomic(path, buf.getvalue())
+
+
+def _cell(v: Any) -> Any:
+    v = to_jsonable(v)
+    if isinstance(v, float):
+        return f"{v:.6g}"
+    if isinstance(v, list):
+        return json.dumps(v)
+    return "" if v is None else v
+
+
+def markdown_table(rows: Sequence[dict], columns: Sequence[str] | None = None,
+                   headers: Sequence[str] | None = None) -> str:
+    """A GitHub markdown table of rows of dicts (floats to 4 significant digits)."""
+    columns = list(columns or (rows[0].keys() if rows else []))
+    headers = list(headers or columns)
+
+    def fmt(v: Any) -> str:
+        v = to_jsonable(v)
+        if isinstance(v, float):
+            return f"{v:.4g}"
+        if v is None:
+            return "–"
+        return str(v)
+
+    lines = ["| " + " | ".join(headers) + " |", "|" + "---|" * len(headers)]
+    for row in rows:
+        lines.append("| " + " | ".join(fmt(row.get(c)) for c in columns) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def save_figure_atomic(fig, path: str | Path, dpi: int = 120) -> Path:
+    """Save a matplotlib figure as PNG atomically."""
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=dpi, bbox_inches="tight")
+    return _atomic_write_bytes(Path(path), buf.getvalue())
+
+
+def versions() -> dict[str, str]:
+    """Versions of rss6opt, Python and the numerical libraries, and the machine."""
+    import casadi
+    import numpy
+    import scipy
+
+    from . import __version__
+
+    return {
+        "rss6opt": __version__,
+        "python": sys.version.split()[0],
+        "casadi": casadi.__version__,
+        "numpy": numpy.__version__,
+        "scipy": scipy.__version__,
+        "platform": platform.platform(),
+        "machine": platform.machine(),
+        "cpu_count": str(os.cpu_count()),
+    }
+
+
+def result_document(kind: str, problem: Any, result: Result, extra: dict | None = None) -> dict:
+    """The standard ``result.json`` content: status, values, stats, timings, problem, versions."""
+    doc = {
+        "kind": kind,
+        "name": getattr(problem, "name", None),
+        "status": result.status.value,
+        "success": result.success,
+        "reason": result.reason,
+        **to_jsonable(result.values),
+        "stats": to_jsonable(result.stats),
+        "timings": to_jsonable(result.timings),
+        "created": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+        "versions": versions(),
+        "problem": to_jsonable(problem),
+    }
+    if extra:
+        doc.update(to_jsonable(extra))
+    return doc
+
+
+def write_result(out_dir: str | Path, kind: str, problem: Any, result: Result,
+                 extra: dict | None = None) -> Path:
+    """Write ``out_dir/result.json`` atomically and return its path."""
+    return write_json_atomic(Path(out_dir) / "result.json",
+                             result_document(kind, problem, result, extra))
+
+
+def rows_from_columns(columns: dict[str, Iterable]) -> list[dict]:
+    """``{"a": [1, 2], "b": [3, 4]}`` -> ``[{"a": 1, "b": 3}, {"a": 2, "b": 4}]``."""
+    keys = list(columns)
+    return [dict(zip(keys, vals, strict=True)) for vals in zip(*columns.values(), strict=True)]

@@ -1,0 +1,107 @@
+"""An independent plain-numpy/scipy implementation of the 6-RSS kinematics, for tests only.
+
+Written from SPEC.md without sharing code with rss6opt: rotations from scipy, the crank tip by
+rotating ``u_i`` about ``w_i`` (Rodrigues), IK by intersecting the crank circle with the rod
+sphere in the crank plane, Jacobians by the implicit-function theorem on the squared closure.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+
+def rot(pose) -> np.ndarray:
+    # R = Rz(yaw) Ry(pitch) Rx(roll): intrinsic Z-Y-X with angles (yaw, pitch, roll).
+    return Rotation.from_euler("ZYX", [pose[5], pose[4], pose[3]]).as_matrix()
+
+
+def pose_from(t, R) -> np.ndarray:
+    yaw, pitch, roll = Rotation.from_matrix(R).as_euler("ZYX")
+    return np.array([t[0], t[1], t[2], roll, pitch, yaw])
+
+
+def basis(w):
+    w = np.asarray(w, float) / np.linalg.norm(w)
+    x = np.array([1.0, 0, 0]) if abs(abs(w[0]) - 1) > 1e-9 else np.array([0, 1.0, 0])
+    u = x - x.dot(w) * w
+    u /= np.linalg.norm(u)
+    return u, np.cross(w, u)
+
+
+def crank_tip(g: dict, i: int, theta_i: float) -> np.ndarray:
+    w = np.asarray(g["axes"][i], float)
+    u, _ = basis(w)
+    phi = theta_i + g["theta0"][i]
+    Rw = Rotation.from_rotvec(phi * w / np.linalg.norm(w)).as_matrix()
+    return np.asarray(g["base"][i]) + g["crank"][i] * Rw @ u
+
+
+def joints(g: dict, pose) -> np.ndarray:
+    R = rot(pose)
+    return (R @ np.asarray(g["plat"]).T).T + np.asarray(pose[:3])
+
+
+def closure(g: dict, pose, theta) -> np.ndarray:
+    A = joints(g, pose)
+    return np.array([np.linalg.norm(A[i] - crank_tip(g, i, theta[i])) - g["rod"][i]
+                     for i in range(6)])
+
+
+def ik(g: dict, pose, branch) -> tuple[np.ndarray, np.ndarray]:
+    """θ per chain on ``branch`` (±1) and the reachability value c."""
+    A = joints(g, pose)
+    theta = np.zeros(6)
+    cs = np.zeros(6)
+    for i in range(6):
+        u, v = basis(g["axes"][i])
+        d = A[i] - np.asarray(g["base"][i])
+        # In the crank plane the tip is at l (cos φ, sin φ); rod-sphere condition is linear in
+        # (cos φ, sin φ): dc cos φ + ds sin φ = (|d|² + l² − L²) / (2 l).
+        dc, ds = d @ u, d @ v
+        l, L = g["crank"][i], g["rod"][i]
+        rhs = (d @ d + l * l - L * L) / (2 * l)
+        r = np.hypot(dc, ds)
+        c = rhs / r
+        cs[i] = c
+        base_angle = np.arctan2(ds, dc)
+        phi = base_angle + branch[i] * np.arccos(np.clip(c, -1, 1))
+        theta[i] = np.angle(np.exp(1j * (phi - g["theta0"][i])))
+    return theta, cs
+
+
+def jacobians(g: dict, pose, theta) -> tuple[np.ndarray, np.ndarray]:
+    """(diag J1, J2) from implicit differentiation of F_i = ‖A_i − T_i‖² − L_i² = 0."""
+    R = rot(pose)
+    A = joints(g, pose)
+    J1 = np.zeros(6)
+    J2 = np.zeros((6, 6))
+    for i in range(6):
+        w = np.asarray(g["axes"][i], float)
+        w = w / np.linalg.norm(w)
+        T = crank_tip(g, i, theta[i])
+        dT = np.cross(w, T - np.asarray(g["base"][i]))  # dT/dθ
+        r = R @ np.asarray(g["plat"][i])
+        diff = A[i] - T
+        # dF = 2 diff·(v + ω×r − dT θ̇) = 0  ->  (diff·dT) θ̇ = diff·v + (r×diff)·ω
+        # Dividing by −L gives SPEC's form with s = (T − A)/L.
+        L = g["rod"][i]
+        J1[i] = -(diff @ dT) / L
+        J2[i, :3] = -diff / L
+        J2[i, 3:] = -np.cross(r, diff) / L
+    return J1, J2
+
+
+def apply_twist(pose, v, omega, h):
+    """Pose after moving by ``h·v`` (world) and rotating by ``h·ω`` (world frame)."""
+    R = Rotation.from_rotvec(h * np.asarray(omega)).as_matrix() @ rot(pose)
+    return pose_from(np.asarray(pose[:3]) + h * np.asarray(v), R)
+
+
+def from_geometry(geom) -> dict:
+    """The dict form used here from a :class:`rss6opt.geometry.Geometry`."""
+    return {
+        "base": np.array(geom.base_joints), "axes": np.array(geom.axes),
+        "crank": np.array(geom.crank_lengths), "rod": np.array(geom.rod_lengths),
+        "plat": np.array(geom.platform_joints), "theta0": np.array(geom.theta0),
+    }

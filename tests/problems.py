@@ -1,0 +1,115 @@
+"""Shared known-answer factories for the tests.
+
+* :func:`paper_robot` — the paper's robot (``problems/robots/paper.yaml``), built once.
+* :data:`REFERENCE_ROWS` — SPEC.md's two reference rows (pose = exact home + offset).
+* :func:`closing_robot` — a random robot built *through* a chosen (pose, θ): its rod lengths are
+  set to ``‖A_i(p) − T_i(θ)‖``, so the closure holds there by construction and IK must return θ.
+* hypothesis strategies for such robots, with axes along z or tilted.
+"""
+
+from __future__ import annotations
+
+import functools
+from pathlib import Path
+
+import numpy as np
+from hypothesis import strategies as st
+
+import rss6opt
+from rss6opt.robot import robot_from_dict
+
+from . import numpy_kinematics as npk
+
+ROOT = Path(__file__).resolve().parents[1]
+PROBLEMS = ROOT / "problems"
+PAPER_YAML = PROBLEMS / "robots" / "paper.yaml"
+FIXTURES = Path(__file__).resolve().parent / "fixtures"
+
+# SPEC.md reference rows. SPEC.md prints the poses rounded to 6 decimals; its θ, J1 and det J2
+# are those of the exact home pose plus these offsets (pitch -0.010028 = -0.01 - 2.848e-05).
+REFERENCE_ROWS = [
+    {
+        "offset": [5.0, -3.0, 4.0, 0.02, -0.01, 0.03],
+        "printed_pose": [5.04279, -3, 223.169107, 0.02, -0.010028, 0.03],
+        "theta": [0.136077627, 0.167324282, 0.091298752, 0.274688572, -0.325053948, 0.33954866],
+        "j1": [23.566713, -26.014926, 23.236274, -25.454183, 22.504731, -22.542026],
+        "det_j2": -2.7737203e7,
+    },
+    {
+        "offset": [-8.0, 6.0, -5.0, -0.03, 0.02, -0.04],
+        "printed_pose": [-7.95721, 6, 214.169107, -0.03, 0.019972, -0.04],
+        "theta": [-0.198154073, -0.190800563, -0.225111441, -0.374838275, 0.469163528,
+                  -0.407687872],
+        "j1": [26.991139, -22.346152, 26.40675, -22.433016, 24.222907, -24.954633],
+        "det_j2": -3.87751167e7,
+    },
+]
+PAPER_HOME = np.array([0.042790, 0.0, 219.169107, 0.0, -2.848e-05, 0.0])
+PAPER_WORKING_MODE = np.array([1, -1, 1, -1, 1, -1])
+
+
+@functools.lru_cache(maxsize=1)
+def paper_robot() -> rss6opt.Robot:
+    return rss6opt.load_robot(PAPER_YAML)
+
+
+def robot_dict(base, axes, crank, rod, plat, theta0, name="test", home_guess=None) -> dict:
+    """A robot-file mapping from arrays (6×3 points/axes, 6 lengths/angles)."""
+    chains = [
+        {
+            "base_joint": [float(x) for x in base[i]],
+            "axis": [float(x) for x in axes[i]],
+            "crank_length": float(crank[i]),
+            "rod_length": float(rod[i]),
+            "platform_joint": [float(x) for x in plat[i]],
+            "theta0": float(theta0[i]),
+        }
+        for i in range(6)
+    ]
+    out = {"name": name, "geometry": {"chains": chains}}
+    if home_guess is not None:
+        out["home_guess"] = [float(x) for x in home_guess]
+    return out
+
+
+def closing_geometry(rng: np.random.Generator, tilted: bool) -> tuple[dict, np.ndarray, np.ndarray]:
+    """Random geometry, pose and θ with the rod lengths that close the chains there."""
+    ang = np.radians(60 * np.arange(6) + rng.uniform(-20, 20, 6))
+    rb = rng.uniform(150, 300)
+    base = np.c_[rb * np.cos(ang), rb * np.sin(ang), rng.uniform(-10, 10, 6)]
+    angp = ang + np.radians(rng.uniform(-35, 35, 6))
+    ra = rng.uniform(100, 250)
+    plat = np.c_[ra * np.cos(angp), ra * np.sin(angp), rng.uniform(-20, 20, 6)]
+    if tilted:
+        axes = rng.normal(size=(6, 3))
+        axes[:, 2] += 1.0
+        axes /= np.linalg.norm(axes, axis=1, keepdims=True)
+        # Include one axis along x to exercise the y-axis fallback of the crank-plane basis.
+        axes[int(rng.integers(6))] = [1.0, 0.0, 0.0]
+    else:
+        axes = np.tile([0.0, 0.0, 1.0], (6, 1))
+    crank = rng.uniform(30, 90, 6)
+    theta0 = rng.uniform(-np.pi, np.pi, 6)
+    pose = np.r_[rng.uniform(-30, 30, 2), rng.uniform(150, 300), rng.uniform(-0.3, 0.3, 3)]
+    theta = rng.uniform(-np.pi, np.pi, 6)
+    g = {"base": base, "axes": axes, "crank": crank, "rod": np.zeros(6), "plat": plat,
+         "theta0": theta0}
+    A = npk.joints(g, pose)
+    rod = np.array([np.linalg.norm(A[i] - npk.crank_tip(g, i, theta[i])) for i in range(6)])
+    g["rod"] = rod
+    return g, pose, theta
+
+
+def closing_robot(seed: int, tilted: bool = False):
+    """``(robot, pose, theta, g)`` — a :class:`Robot` whose chains close at ``(pose, theta)``."""
+    g, pose, theta = closing_geometry(np.random.default_rng(seed), tilted)
+    robot = robot_from_dict(
+        robot_dict(g["base"], g["axes"], g["crank"], g["rod"], g["plat"], g["theta0"],
+                   home_guess=pose)
+    )
+    return robot, pose, theta, g
+
+
+def closing_robots(tilted: bool = False):
+    """Hypothesis strategy of :func:`closing_robot` results."""
+    return st.integers(0, 2**32 - 1).map(lambda s: closing_robot(s, tilted))

@@ -1,0 +1,57 @@
+"""The CLI on every shipped file; exit codes; ``python -m rss6opt`` as a process."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import pytest
+
+from rss6opt.cli import main
+
+from .problems import PROBLEMS, ROOT
+
+SHIPPED = sorted(p for p in PROBLEMS.rglob("*.yaml"))
+
+
+@pytest.mark.parametrize("path", SHIPPED, ids=[str(p.relative_to(PROBLEMS)) for p in SHIPPED])
+def test_validate_every_shipped_file(path, capsys):
+    assert main(["validate", str(path)]) == 0
+    out = capsys.readouterr()
+    assert "ok" in out.out
+    assert "warning" not in out.err
+
+
+@pytest.mark.parametrize("path", SHIPPED, ids=[str(p.relative_to(PROBLEMS)) for p in SHIPPED])
+def test_info_every_shipped_file(path, capsys):
+    assert main(["info", str(path)]) == 0
+    out = capsys.readouterr().out
+    assert "chain" in out and "home pose" in out and "symmetry" in out
+
+
+def test_info_reports_paper_symmetry_and_home(capsys):
+    assert main(["info", str(PROBLEMS / "robots" / "paper.yaml")]) == 0
+    out = capsys.readouterr().out
+    assert "rotation 120.0 deg" in out
+    assert "sign(J1) = [+, -, +, -, +, -]" in out
+    assert "sign(det J2) = -" in out
+
+
+def test_module_entry_point_runs_as_process():
+    proc = subprocess.run(
+        [sys.executable, "-m", "rss6opt", "validate", "problems/robots/paper.yaml"],
+        cwd=ROOT, capture_output=True, text=True, timeout=120,
+    )
+    assert proc.returncode == 0, proc.stderr
+    proc = subprocess.run(
+        [sys.executable, "-m", "rss6opt", "validate", "does-not-exist.yaml"],
+        cwd=ROOT, capture_output=True, text=True, timeout=120,
+    )
+    assert proc.returncode == 2
+    assert proc.stderr.strip().count("\n") == 0 and "Traceback" not in proc.stderr
+
+
+def test_solve_rejects_robot_file(capsys):
+    rc = main(["solve", str(PROBLEMS / "robots" / "paper.yaml")])
+    assert rc == 2
+    assert "kind" in capsys.readouterr().err
