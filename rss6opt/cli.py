@@ -1,4 +1,4 @@
-"""Command line: ``python -m rss6opt {validate,info,solve,compare,schema} ...``.
+"""Command line: ``python -m rss6opt {validate,info,solve,compare,codegen,bench,schema} ...``.
 
 Exit codes: 0 success, 1 a solve that failed (or a result that is not verified), 2 bad input.
 No traceback unless ``--debug``.
@@ -113,6 +113,29 @@ def cmd_solve(args, comparison: bool = False) -> int:
     return EXIT_FAILED
 
 
+def cmd_codegen(args) -> int:
+    from .codegen import export
+    from .robot import Robot
+
+    obj = load_file(args.file)
+    robot = Robot.from_config(obj if isinstance(obj, RobotConfig) else obj.robot)
+    res = export(robot, args.output, compile=args.compile)
+    for f in res.files():
+        print(f"wrote {f}")
+    if res.library:
+        print(f"{res.library.name}: compiled and loads with casadi.external")
+    return EXIT_OK
+
+
+def cmd_bench(args) -> int:
+    from .bench import run_benchmarks
+
+    files = run_benchmarks(quick=args.quick, out_dir=args.output)
+    for f in files:
+        print(f"wrote {f}")
+    return EXIT_OK
+
+
 def cmd_schema(args) -> int:
     text = schema_text()
     if args.output:
@@ -153,6 +176,18 @@ def build_parser() -> argparse.ArgumentParser:
                        "(default: the file's output_dir, else results/<name>)")
         p.add_argument("-q", "--quiet", action="store_true", help="no progress, no file list")
         p.set_defaults(func=lambda a, c=comparison: cmd_solve(a, comparison=c))
+
+    p = sub.add_parser("codegen", help="write C code of a robot's kinematics (and compile it)")
+    p.add_argument("file", metavar="FILE", help="robot file or problem file")
+    p.add_argument("-o", "--output", metavar="DIR", required=True, help="output directory")
+    p.add_argument("--compile", action="store_true",
+                   help="build the shared library with gcc -O3 and check that it loads")
+    p.set_defaults(func=cmd_codegen)
+
+    p = sub.add_parser("bench", help="run the benchmarks, write results/benchmarks/latest.*")
+    p.add_argument("--quick", action="store_true", help="smaller batches (under 2 minutes)")
+    p.add_argument("-o", "--output", metavar="DIR", default="results/benchmarks")
+    p.set_defaults(func=cmd_bench)
 
     p = sub.add_parser("schema", help="print or write the JSON schema of the files")
     p.add_argument("-o", "--output", metavar="FILE")

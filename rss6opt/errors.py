@@ -70,7 +70,11 @@ class SolverFailed(SolveError):
 
 
 class CodegenError(SolveError):
-    """C code generation or compilation failed."""
+    """C code generation or compilation failed (exit code 1)."""
+
+
+class CodegenInputError(InputError, CodegenError):
+    """Code generation refused bad input: an unusable output directory (exit code 2)."""
 
 
 def _fmt(pose) -> str:

@@ -287,16 +287,17 @@ class Kinematics:
         )
 
     # ------------------------------------------------------------------ direct kinematics
-    def newton_step_expr(self, theta, t, R):
+    def newton_step_expr(self, theta, t, R, T=None):
         """One quasi-Gough Newton step on SO(3) × R³.
 
         The crank tips ``T_i(θ)`` are fixed and the squared closure ``r_i = ‖R a_i + t − T_i‖²
         − l_AT,i²`` is linearised in a twist ``(δt, δω)``: ``∂r_i = 2 (A_i − T_i)·δt +
         2 (R a_i × (A_i − T_i))·δω``. The update is ``t += δt``, ``R ← cayley(δω) R``, with the
         step shortened to the trust limits. Returns ``(t_new, R_new, residual_mm)`` where
-        ``residual_mm`` is ``max_i |‖A_i − T_i‖ − l_AT,i|`` before the step.
+        ``residual_mm`` is ``max_i |‖A_i − T_i‖ − l_AT,i|`` before the step. ``T`` (3×6), when
+        given, replaces ``T_i(θ)`` (the C export computes the tips once per solve).
         """
-        T = self.crank_tips_expr(theta)
+        T = self.crank_tips_expr(theta) if T is None else T
         Ra = R @ self._a
         A = Ra + ca.repmat(t, 1, 6)
         diff = A - T
