@@ -113,3 +113,24 @@ def closing_robot(seed: int, tilted: bool = False):
 def closing_robots(tilted: bool = False):
     """Hypothesis strategy of :func:`closing_robot` results."""
     return st.integers(0, 2**32 - 1).map(lambda s: closing_robot(s, tilted))
+
+
+def paper_poses_in_theta_box(n: int, theta_limit: float = 0.9, seed: int = 0):
+    """``(poses, thetas)``: ``n`` random poses of the paper robot, reachable on its working
+    mode with ``det J2`` on the home side and every ``|θ_i| ≤ theta_limit`` (uniform in a pose
+    box around home, rejection-sampled)."""
+    robot = paper_robot()
+    rng = np.random.default_rng(seed)
+    half = np.array([30.0, 30.0, 25.0, 0.15, 0.15, 0.2])
+    batch = 20000
+    fn = robot.kinematics.ik_jacobians.map(batch)
+    branch = np.tile(robot.working_mode[:, None], (1, batch))
+    poses, thetas = [], []
+    while len(poses) < n:
+        cand = robot.home.pose + half * (2 * rng.random((batch, 6)) - 1)
+        th, c, _, _, det = (np.array(x) for x in fn(cand.T, branch))
+        keep = (np.all(np.abs(c) <= 1, axis=0) & np.all(np.abs(th) <= theta_limit, axis=0)
+                & (robot.home.assembly_mode * det.ravel() > 0))
+        poses.extend(cand[keep])
+        thetas.extend(th.T[keep])
+    return np.array(poses[:n]), np.array(thetas[:n])

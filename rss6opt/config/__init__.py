@@ -90,11 +90,24 @@ def _default_owner(loc: tuple, data: Any) -> tuple:
     return loc
 
 
+_UNION_TAGS = {"int", "float", "str", "bool", "none", "list", "dict", "tuple", "set"}
+
+
+def _strip_union_tags(loc: tuple) -> tuple:
+    """Drop pydantic's union-member tags (``literal['home']``, ``function-before[...]``)."""
+    return tuple(
+        p for p in loc
+        if isinstance(p, int) or (p.isidentifier() and p not in _UNION_TAGS)
+    )
+
+
 def _messages(err: ValidationError, prefix: tuple = (), data: Any = None) -> list[str]:
     lines: list[str] = []
+    by_loc: dict[str, int] = {}
     for e in err.errors():
-        loc = _default_owner(tuple(e["loc"]), data)
-        loc = prefix + loc
+        stripped = _strip_union_tags(tuple(e["loc"]))
+        from_union = len(stripped) != len(e["loc"])
+        loc = prefix + _default_owner(stripped, data)
         msg = e["msg"]
         for head in ("Value error, ", "Assertion failed, "):
             if msg.startswith(head):
@@ -116,9 +129,17 @@ def _messages(err: ValidationError, prefix: tuple = (), data: Any = None) -> lis
             msg = f"{msg}, got {e['input']!r}"
         elif e["type"].endswith("_type") or e["type"].endswith("_parsing"):
             msg = f"{msg}, got {e['input']!r}"
-        line = f"{format_loc(loc)}: {msg}"
-        if line not in lines:  # one all_chains value can fail in all six chains
-            lines.append(line)
+        where = format_loc(loc)
+        if from_union and where in by_loc:  # a union's alternatives fail at one place: one line
+            k = by_loc[where]
+            if msg not in lines[k]:
+                lines[k] += f"; or {msg}"
+            continue
+        line = f"{where}: {msg}"
+        if line in lines:  # one all_chains value can fail in all six chains
+            continue
+        by_loc[where] = len(lines)
+        lines.append(line)
     return _merge_missing_in_all_chains(lines)
 
 

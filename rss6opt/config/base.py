@@ -114,6 +114,27 @@ def _pose(value: Any) -> tuple[float, ...]:
     return tuple([parse_length(v) for v in value[:3]] + [parse_angle(v) for v in value[3:]])
 
 
+def _angles6(value: Any) -> tuple[float, ...]:
+    if isinstance(value, dict) and set(value) == {"deg"} and isinstance(value["deg"], list):
+        value = [{"deg": v} for v in value["deg"]]
+    if not isinstance(value, (list, tuple)) or len(value) != 6:
+        n = len(value) if isinstance(value, (list, tuple)) else type(value).__name__
+        raise ValueError(
+            f"expected six angles, one per chain (rad, or {{deg: x}} each, or {{deg: [six]}}), "
+            f"got {n}{' values' if isinstance(n, int) else ''}"
+        )
+    return tuple(parse_angle(v) for v in value)
+
+
+def _pose_or_home(value: Any):
+    if value == "home":
+        return "home"
+    try:
+        return _pose(value)
+    except ValueError as exc:
+        raise ValueError(f"expected 'home' or a pose: {exc}") from None
+
+
 _ANGLE_SCHEMA = {
     "anyOf": [
         {"type": "number", "description": "radians"},
@@ -157,6 +178,19 @@ Vector3 = Annotated[
 ]
 Pose = Annotated[tuple[float, ...], BeforeValidator(_pose), WithJsonSchema(_POSE_SCHEMA)]
 """A pose ``[x, y, z, roll, pitch, yaw]`` (mm, rad); ``R = Rz(yaw) Ry(pitch) Rx(roll)``."""
+
+Angles6 = Annotated[
+    tuple[float, ...], BeforeValidator(_angles6),
+    WithJsonSchema({"type": "array", "minItems": 6, "maxItems": 6,
+                    "description": "six angles (rad or {deg: x} each)"}),
+]
+"""Six angles, one per chain (rad; each may be ``{deg: x}``, or ``{deg: [six values]}``)."""
+
+PoseOrHome = Annotated[
+    Any, BeforeValidator(_pose_or_home),
+    WithJsonSchema({"anyOf": [{"const": "home"}, _POSE_SCHEMA]}),
+]
+"""``'home'`` or a pose."""
 
 
 def warn(path: str, message: str) -> None:

@@ -1,0 +1,1 @@
+"""Reports: the files of each problem kind (result.json, tables, plots) and its job."""
