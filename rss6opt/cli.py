@@ -130,7 +130,8 @@ def cmd_codegen(args) -> int:
 def cmd_bench(args) -> int:
     from .bench import run_benchmarks
 
-    files = run_benchmarks(quick=args.quick, out_dir=args.output)
+    files = run_benchmarks(quick=args.quick, out_dir=args.output,
+                           log=lambda m: print(m, file=sys.stderr))
     for f in files:
         print(f"wrote {f}")
     return EXIT_OK

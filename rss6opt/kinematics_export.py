@@ -21,17 +21,94 @@ it is for a measured reason:
 
 from __future__ import annotations
 
+from fractions import Fraction
+from functools import lru_cache
+from math import comb
+
 import casadi as ca
 import numpy as np
 
 from .geometry import Geometry
 from .kinematics import Kinematics, rotation_rpy, rpy_from_rotation
 
-__all__ = ["ExportKinematics", "householder_det", "EXPORTED"]
+__all__ = ["ExportKinematics", "householder_det", "atan2_poly", "EXPORTED"]
 
 # The Functions exported to C, in header order. dk_newton is assembled in C from dk_pieces.
 EXPORTED = ["rotation", "platform_joints", "crank_tips", "closure", "reachability", "ik",
             "ik_branch", "j1", "j2", "det_j2", "ik_jacobians", "ik_j1_j2", "dk_newton"]
+
+
+# atan on [0, tan(π/8)]: a polynomial in s = z² of this degree, from the Taylor series
+# economised on Chebyshev points (error below 1.2e-18 relative, i.e. rounding-limited).
+ATAN_DEGREE = 11
+ATAN_S_MAX = Fraction(1716, 10000)  # ≥ tan²(π/8) = 0.171572875...
+
+
+@lru_cache(maxsize=1)
+def atan_coefficients() -> tuple[float, ...]:
+    """Coefficients ``c_k`` with ``atan(z) ≈ z Σ c_k z^(2k)`` for ``z² ≤ 0.1716``.
+
+    Exact rational arithmetic: the Taylor series ``atan(z)/z = Σ (−1)^k s^k / (2k + 1)`` to
+    degree 40 in ``s`` (truncation error below 1e-33) is written in Chebyshev polynomials on
+    ``[0, 0.1716]``, the terms above :data:`ATAN_DEGREE` are dropped (their sum is below
+    1.2e-18) and the rest is converted back to powers of ``s``; only the final coefficients
+    are rounded to double.
+    """
+    n, b = 40, ATAN_S_MAX
+    # f(s) with s = b (t + 1) / 2, as a polynomial in t on [-1, 1].
+    in_t = [Fraction(0)] * (n + 1)
+    for k in range(n + 1):
+        ck = Fraction((-1) ** k, 2 * k + 1) * (b / 2) ** k
+        for j in range(k + 1):
+            in_t[j] += ck * comb(k, j)
+    # t^m = 2^(1-m) Σ_k C(m, k) T_(m-2k) (half weight on T_0).
+    cheb = [Fraction(0)] * (n + 1)
+    for m, c in enumerate(in_t):
+        for k in range(m // 2 + 1):
+            cheb[m - 2 * k] += c * Fraction(comb(m, k), 2**m) * (1 if m == 2 * k else 2)
+    # Keep T_0..T_D and return to powers of t, then of s (t = 2 s / b − 1).
+    t_prev, t_cur = [Fraction(1)], [Fraction(0), Fraction(1)]
+    kept = [Fraction(0)] * (ATAN_DEGREE + 1)
+    for m in range(ATAN_DEGREE + 1):
+        poly = t_prev if m == 0 else t_cur
+        for i, x in enumerate(poly):
+            kept[i] += cheb[m] * x
+        if m >= 1:
+            nxt = [Fraction(0)] + [2 * x for x in t_cur]
+            for i, x in enumerate(t_prev):
+                nxt[i] -= x
+            t_prev, t_cur = t_cur, nxt
+    in_s = [Fraction(0)] * (ATAN_DEGREE + 1)
+    for j, c in enumerate(kept):
+        for i in range(j + 1):
+            in_s[i] += c * comb(j, i) * (2 / b) ** i * (-1) ** (j - i)
+    return tuple(float(c) for c in in_s)
+
+
+def atan2_poly(y, x):
+    """``atan2(y, x)`` in (−π, π] from a polynomial: no library call, no branch.
+
+    Reduction: ``q = min(|x|, |y|) / max(|x|, |y|) ∈ [0, 1]``; above ``tan(π/8)``,
+    ``atan q = π/4 + atan((q − 1)/(q + 1))``; then the octant and quadrant by reflection. The
+    error is a few units in the last place (1e-16 rad). ``atan2(0, 0)`` is NaN here (the angle
+    is undefined; the library returns 0), NaN inputs give NaN, and ``y = −0`` gives ``+π`` /
+    ``+0`` (the (−π, π] convention).
+    """
+    ax, ay = ca.fabs(x), ca.fabs(y)
+    swap = ay > ax
+    q = ca.if_else(swap, ax, ay) / ca.if_else(swap, ay, ax)
+    tan_pi8 = float(np.tan(np.pi / 8))
+    big = q > tan_pi8
+    z = ca.if_else(big, (q - 1) / (q + 1), q)
+    s = z * z
+    coef = atan_coefficients()
+    poly = coef[-1]
+    for c in reversed(coef[:-1]):
+        poly = poly * s + c
+    r = z * poly + ca.if_else(big, np.pi / 4, 0)
+    r = ca.if_else(swap, np.pi / 2 - r, r)
+    r = ca.if_else(x < 0, np.pi - r, r)
+    return ca.if_else(y < 0, -r, r)
 
 
 def householder_det(J: ca.SX) -> ca.SX:
@@ -94,7 +171,7 @@ class ExportKinematics:
         cos_phi = cos_p * cos_a - sgn * sin_p * sin_a
         sin_phi = sin_p * cos_a + sgn * cos_p * sin_a
         c0, s0 = float(np.cos(self.geometry.theta0[i])), float(np.sin(self.geometry.theta0[i]))
-        theta = ca.atan2(sin_phi * c0 - cos_phi * s0, cos_phi * c0 + sin_phi * s0)
+        theta = atan2_poly(sin_phi * c0 - cos_phi * s0, cos_phi * c0 + sin_phi * s0)
         return theta, cos_phi, sin_phi
 
     def _chain_velocity(self, i: int, A, Ra, cos_phi, sin_phi):
