@@ -682,8 +682,12 @@ def compile_library(source: Path, output: Path, compiler: str | None = None,
         raise CodegenError(f"no C compiler: '{name}' not found on PATH; install gcc or set "
                            "RSS6OPT_CC to a C compiler")
     output = Path(output)
-    output.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{output.name}.", suffix=".tmp", dir=output.parent)
+    try:
+        output.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{output.name}.", suffix=".tmp", dir=output.parent)
+    except OSError as exc:
+        raise CodegenError(f"{output.parent}: cannot write the compiled library "
+                           f"({exc.strerror})") from None
     os.close(fd)
     cmd = [cc, *(flags if flags is not None else CFLAGS + WARNING_FLAGS)]
     if shared:
@@ -892,9 +896,15 @@ def _compiled(robot: Robot, cache_dir: Path, compiler: str | None) -> Evaluator:
     lib = cache_dir / f"lib{stem}.so"
     if not lib.exists():
         c_file = cache_dir / f"{stem}.c"
-        from .results import write_text_atomic
-
-        write_text_atomic(c_file, src.source)
+        try:
+            cache_dir.mkdir(parents=True, exist_ok=True)
+            fd, tmp = tempfile.mkstemp(prefix=f".{c_file.name}.", suffix=".tmp", dir=cache_dir)
+            with os.fdopen(fd, "w") as fh:
+                fh.write(src.source)
+            os.replace(tmp, c_file)
+        except OSError as exc:
+            raise CodegenError(f"{cache_dir}: cannot write the compiled-code cache "
+                               f"({exc.strerror}); set RSS6OPT_CACHE_DIR or cache_dir") from None
         compile_library(c_file, lib, compiler, flags)
         reason = f"compiled {lib.name} with gcc {' '.join(CFLAGS)}"
     else:

@@ -12,6 +12,7 @@ from pydantic import Field, field_validator, model_validator
 
 from . import ProblemBase, register_kind
 from .base import Angle, Angles6, PoseOrHome, StrictModel
+from .evaluation import EvaluationConfig
 
 DK_METHODS = ("quasi_gough_newton", "quasi_gough_ipopt", "theta_space", "scipy_least_squares")
 DKMethod = Literal["quasi_gough_newton", "quasi_gough_ipopt", "theta_space",
@@ -71,6 +72,9 @@ class DirectKinematicsProblem(ProblemBase):
         default=None, description="formulations run by `compare` (default: all)")
     method_options: dict[DKMethod, dict[str, Any]] = Field(
         default_factory=dict, description="per-formulation options for `compare`")
+    evaluation: EvaluationConfig = Field(
+        default_factory=EvaluationConfig,
+        description="backend of the batch IK that samples the poses (compiled C or SX)")
 
     @model_validator(mode="after")
     def _one_theta_source(self):

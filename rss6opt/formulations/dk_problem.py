@@ -53,8 +53,8 @@ def check_method_options(method: str, options: dict, field_path: str, file) -> N
 
 
 def sample_reachable_poses(robot: Robot, sampling: PoseSampling, batch: int = 4096,
-                           max_batches: int = 200) -> tuple[np.ndarray, np.ndarray, np.ndarray,
-                                                             dict]:
+                           max_batches: int = 200, evaluator=None
+                           ) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict]:
     """Random poses per distance that the working mode reaches with det J2 on the home side.
 
     Returns ``(poses (n, 6), thetas (n, 6), distances (n,), stats)``; raises
@@ -63,7 +63,9 @@ def sample_reachable_poses(robot: Robot, sampling: PoseSampling, batch: int = 40
     rng = np.random.default_rng(sampling.seed)
     home = robot.home
     half = np.r_[sampling.box.position, sampling.box.orientation]
-    fn = robot.kinematics.ik_jacobians.map(batch)
+    # evaluator: rss6opt.codegen.fast_functions(...) (compiled C), else the SX Function.
+    fn = (evaluator.map("ik_jacobians", batch) if evaluator is not None
+          else robot.kinematics.ik_jacobians.map(batch))
     branch = np.tile(robot.working_mode[:, None], (1, batch))
     poses, thetas, dists = [], [], []
     stats = {"drawn": 0, "kept": 0}
@@ -92,6 +94,8 @@ def sample_reachable_poses(robot: Robot, sampling: PoseSampling, batch: int = 40
         thetas += got_t[: sampling.count]
         dists += [d] * sampling.count
     stats["kept"] = len(poses)
+    if evaluator is not None:
+        stats["evaluation"] = evaluator.describe()
     return np.array(poses), np.array(thetas), np.array(dists), stats
 
 
@@ -108,7 +112,10 @@ def build(config: DirectKinematicsProblem, robot: Robot | None = None) -> DKProb
         true_poses = distances = None
         stats: dict = {}
     else:
-        true_poses, thetas, distances, stats = sample_reachable_poses(robot, config.sampling)
+        from ..codegen import fast_functions
+
+        true_poses, thetas, distances, stats = sample_reachable_poses(
+            robot, config.sampling, evaluator=fast_functions(robot, config.evaluation))
     methods = list(config.methods or METHOD_NAMES)
     return DKProblem(config, robot, thetas, true_poses, distances, guess, config.method,
                      dict(config.options), methods, dict(config.method_options), stats)
