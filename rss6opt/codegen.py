@@ -14,14 +14,17 @@ Direct kinematics in C: why a C loop over one Newton step
 ---------------------------------------------------------
 IPOPT cannot be exported, so the exported DK is the quasi-Gough Newton iteration of
 :meth:`rss6opt.kinematics.Kinematics.dk_newton_function`. Three ways to run it from C were
-measured on the paper robot (gcc 12 -O3, one core, poses a few mm / 0.02 rad from home, guess a
-nearby pose, mean 3 iterations; ``benchmarks/`` reproduces the first two in every run):
+measured on the paper robot (gcc 12 ``-O3 -fno-math-errno``, one core, 20 000 poses within
+3 mm / 0.02 rad of home, each started from a pose 0.5 mm / 0.005 rad away, ~3 iterations;
+``benchmarks/`` re-measures the first and the last in every run):
 
-* CasADi codegen of the unrolled, masked SX iteration (20 steps always evaluated): ~7.3 µs;
-* ``fast_newton`` rootfinder on the pose residual: no iteration count or success flag among its
-  outputs, and a Jacobian by AD of the RPY parametrisation (gimbal lock at pitch ±π/2);
-* one exported Newton step (``dk_step``) driven by a C loop that stops at convergence:
-  ~1.3 µs, the same iterates as the SX iteration, the iteration count and a success flag.
+* CasADi's C of the unrolled, masked SX iteration (all 20 steps always evaluated): ~6–7 µs;
+* CasADi's ``fast_newton`` rootfinder on the squared closure in RPY pose coordinates (its own C,
+  early exit): ~2.6 µs, but no iteration count or success flag among its outputs, and a
+  Jacobian through the RPY angles (singular at pitch ±π/2);
+* one exported Newton step (``dk_step``, the SX step on SO(3) × R³) driven by a C loop that
+  stops at convergence: ~1.3 µs, the same iterates as the SX iteration, with the iteration
+  count and a success flag.
 
 The last is exported. The loop applies the SX rule exactly — step while the residual (mm) is
 above the tolerance and fewer than ``max_iter`` steps were taken — so ``iterations``,
@@ -341,7 +344,8 @@ def _io_lines(sig: _Sig) -> list[str]:
     for kind, items in (("in ", sig.ins), ("out", sig.outs)):
         for n, _ in items:
             shape, unit, meaning = _io_doc(sig.name, n)
-            lines.append(f" *   {kind} {n} [{shape}] ({unit}): {meaning}")
+            lines += textwrap.wrap(f"{kind} {n} [{shape}] ({unit}): {meaning}", 96,
+                                   initial_indent=" *   ", subsequent_indent=" *         ")
     return lines
 
 
@@ -349,7 +353,9 @@ def _header_api(P: str, sig: _Sig) -> str:
     fn = P + sig.name
     params_in = [f"const casadi_real* {n}" for n, _ in sig.ins]
     params_out = [f"casadi_real* {n}" for n, _ in sig.outs]
-    doc = [f"/* {fn}: {FUNCTION_DOCS[sig.name]}"] + _io_lines(sig) + [" */"]
+    head = textwrap.wrap(f"{fn}: {FUNCTION_DOCS[sig.name]}", 96, initial_indent="/* ",
+                         subsequent_indent=" * ")
+    doc = head + _io_lines(sig) + [" */"]
     return "\n".join(doc) + (
         f"\nint {fn}_eval({', '.join(params_in + params_out)});\n"
         f"int {fn}_batch({', '.join(['long n'] + params_in + params_out)});\n"
@@ -447,7 +453,7 @@ def _header_text(robot: Robot, P: str, base: str, casadi_header: str, sigs: dict
                  "[36k, 36k + 36)). Matrices are column-major: element (i, j) of an m×n matrix "
                  "is at i + m j. A NULL output is not computed; a NULL input reads as zeros. "
                  "Both return 0 on success. No heap, no global state: every function is "
-                 "reentrant and thread-safe (work arrays live on the caller's stack, < 2 kB)."),
+                 "reentrant and thread-safe (work arrays live on the caller's stack, < 4 kB)."),
         " *",
         _comment("The CasADi calling convention <name>(arg, res, iw, w, mem) and its "
                  "<name>_work/_sparsity_in/... helpers are declared below too, for "
@@ -652,7 +658,7 @@ IK: a chain is reachable iff `|c_i| ≤ 1`; beyond, the angles returned are thos
 ## Memory and threads
 
 No heap allocation and no global state: every function keeps its work arrays on the caller's
-stack (< 2 kB) and is reentrant and thread-safe; batch calls can be split across threads by
+stack (< 4 kB) and is reentrant and thread-safe; batch calls can be split across threads by
 giving each thread its own range of items.
 
 The CasADi calling convention `{P}NAME(const double** arg, double** res, long long* iw,
