@@ -59,7 +59,8 @@ if TYPE_CHECKING:  # pragma: no cover
 
 __all__ = [
     "CFLAGS", "CodegenResult", "Evaluator", "Sources", "c_identifier", "compile_library",
-    "export", "fast_functions", "find_compiler", "generate_sources", "sx_functions",
+    "compiled_functions", "export", "fast_functions", "find_compiler", "generate_sources",
+    "sx_functions",
 ]
 
 # Bump when the generated code changes in a way the source hash would not show (it always does:
@@ -894,11 +895,12 @@ def default_cache_dir() -> Path:
     return Path(base) / "rss6opt" / "codegen"
 
 
-def _compiled(robot: Robot, cache_dir: Path, compiler: str | None) -> Evaluator:
-    src = generate_sources(robot, prefix="")
+def _load_cached(source: str, base: str, names: list[str], cache_dir: Path,
+                 compiler: str | None) -> Evaluator:
+    """Compile ``source`` into ``cache_dir`` (unless there) and load ``names`` from it."""
     flags = CFLAGS + WARNING_FLAGS
-    key = hashlib.sha256((src.source + "\0" + " ".join(flags)).encode()).hexdigest()[:10]
-    stem = f"{src.base}_{key}"
+    key = hashlib.sha256((source + "\0" + " ".join(flags)).encode()).hexdigest()[:10]
+    stem = f"{base}_{key}"
     lib = cache_dir / f"lib{stem}.so"
     if not lib.exists():
         c_file = cache_dir / f"{stem}.c"
@@ -906,7 +908,7 @@ def _compiled(robot: Robot, cache_dir: Path, compiler: str | None) -> Evaluator:
             cache_dir.mkdir(parents=True, exist_ok=True)
             fd, tmp = tempfile.mkstemp(prefix=f".{c_file.name}.", suffix=".tmp", dir=cache_dir)
             with os.fdopen(fd, "w") as fh:
-                fh.write(src.source)
+                fh.write(source)
             os.replace(tmp, c_file)
         except OSError as exc:
             raise CodegenError(f"{cache_dir}: cannot write the compiled-code cache "
@@ -916,11 +918,64 @@ def _compiled(robot: Robot, cache_dir: Path, compiler: str | None) -> Evaluator:
     else:
         reason = f"compiled library {lib.name} from the cache (same robot and source hash)"
     try:
-        fns = {name: ca.external(name, str(lib)) for name in EXPORTED}
+        fns = {name: ca.external(name, str(lib)) for name in names}
     except RuntimeError as exc:
         raise CodegenError(f"{lib}: cached library does not load ({str(exc).strip()[-200:]}); "
                            "delete it to rebuild") from None
     return Evaluator(fns, "compiled", "", reason, lib)
+
+
+def _compiled(robot: Robot, cache_dir: Path, compiler: str | None) -> Evaluator:
+    src = generate_sources(robot, prefix="")
+    return _load_cached(src.source, src.base, EXPORTED, cache_dir, compiler)
+
+
+def compiled_functions(functions: Mapping[str, ca.Function], tag: str,
+                       backend: Backend | EvaluationConfig = "auto",
+                       cache_dir: str | Path | None = None,
+                       compiler: str | None = None) -> Evaluator:
+    """Any SX Functions (a problem family's own batch Function) compiled like
+    :func:`fast_functions`, with the same cache, fallback and ``Evaluator`` result.
+
+    Parameters
+    ----------
+    functions
+        Name -> SX Function; each is compiled under its own ``name()`` (a C identifier) and
+        returned under the mapping's key.
+    tag
+        Names the library; put the robot name and parameter hash in it
+        (``f"{robot.name}_{robot.geometry.parameter_hash}_workspace"``) — the cache key also
+        hashes the generated source, so a changed Function is never served stale.
+    """
+    if not isinstance(backend, str):
+        backend, cache_dir = backend.backend, cache_dir or backend.cache_dir
+    if backend not in ("auto", "sx", "compiled"):
+        raise CodegenInputError(f"backend: expected 'auto', 'sx' or 'compiled', got {backend!r}")
+    plain = dict(functions)
+    if backend == "sx":
+        return Evaluator(plain, "sx", "sx", "SX backend requested")
+    if find_compiler(compiler) is None and backend == "auto":
+        name = compiler or os.environ.get("RSS6OPT_CC") or "gcc"
+        return Evaluator(plain, "sx", "auto",
+                         f"no C compiler ('{name}' not on PATH): using the SX Functions")
+    base = f"rss6opt_{c_identifier(tag)}"
+    try:
+        cg = ca.CodeGenerator(base)
+        for f in plain.values():
+            cg.add(f)
+        with tempfile.TemporaryDirectory() as tmp:
+            cg.generate(tmp + os.sep)
+            source = _silence_unused((Path(tmp) / f"{base}.c").read_text())
+        ev = _load_cached(source, base, [f.name() for f in plain.values()],
+                          Path(cache_dir) if cache_dir else default_cache_dir(), compiler)
+    except CodegenError as exc:
+        if backend == "compiled":
+            raise
+        return Evaluator(plain, "sx", "auto",
+                         f"compiled backend unavailable ({exc}): using the SX Functions")
+    ev.functions = {key: ev.functions[f.name()] for key, f in plain.items()}
+    ev.requested = backend
+    return ev
 
 
 def fast_functions(robot: Robot, backend: Backend | EvaluationConfig = "auto",

@@ -336,3 +336,23 @@ def test_cli_codegen_errors_are_one_line(tmp_path, capsys, monkeypatch, case):
 
 def test_cflags_are_portable():
     assert "-march=native" not in CFLAGS and "-ffast-math" not in CFLAGS
+
+
+def test_compiled_functions_of_any_sx_function(tmp_path):
+    """A family's own SX Function compiled through the same cache (workspace, verification)."""
+    from rss6opt.codegen import compiled_functions
+
+    robot = paper_robot()
+    kin = robot.kinematics
+    p = ca.SX.sym("pose", 6)
+    margin = ca.Function("margin_test", [p], [1 - ca.fabs(kin.reachability(p))], ["pose"],
+                         ["margin"])
+    tag = f"{robot.name}_{robot.geometry.parameter_hash}_test"
+    ev = compiled_functions({"margin": margin}, tag, "compiled", cache_dir=tmp_path)
+    assert ev.backend == "compiled" and "test" in ev.library.name
+    poses = robot.home.pose[:, None] + np.random.default_rng(0).normal(size=(6, 100))
+    np.testing.assert_allclose(np.array(ev.map("margin", 100)(poses)),
+                               np.array(margin.map(100)(poses)), rtol=1e-13, atol=1e-13)
+    fallback = compiled_functions({"margin": margin}, tag, "auto", cache_dir=tmp_path,
+                                  compiler="no-such-cc")
+    assert fallback.backend == "sx" and fallback["margin"] is margin
