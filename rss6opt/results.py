@@ -101,22 +101,29 @@ def _cell(v: Any) -> Any:
 
 
 def markdown_table(rows: Sequence[dict], columns: Sequence[str] | None = None,
-                   headers: Sequence[str] | None = None) -> str:
-    """A GitHub markdown table of rows of dicts (floats to 4 significant digits)."""
+                   headers: Sequence[str] | None = None,
+                   formats: dict[str, str] | None = None) -> str:
+    """A GitHub markdown table of rows of dicts.
+
+    Floats get 4 significant digits unless ``formats`` gives a column its own format spec
+    (``{"theta_max": ".6f"}``).
+    """
     columns = list(columns or (rows[0].keys() if rows else []))
     headers = list(headers or columns)
+    formats = formats or {}
 
-    def fmt(v: Any) -> str:
+    def fmt(v: Any, spec: str = ".4g") -> str:
         v = to_jsonable(v)
         if isinstance(v, float):
-            return f"{v:.4g}"
+            return format(v, spec)
         if v is None:
             return "–"
         return str(v)
 
     lines = ["| " + " | ".join(headers) + " |", "|" + "---|" * len(headers)]
     for row in rows:
-        lines.append("| " + " | ".join(fmt(row.get(c)) for c in columns) + " |")
+        lines.append("| " + " | ".join(fmt(row.get(c), formats.get(c, ".4g")) for c in columns)
+                     + " |")
     return "\n".join(lines) + "\n"
 
 

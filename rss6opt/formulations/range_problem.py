@@ -1,0 +1,176 @@
+"""``max_range`` problem files: build the spec and samples, solve a formulation, verify."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..config.max_range import FORMULATIONS, MaxRangeProblem
+from ..robot import Robot
+from ..solve import Result, Status
+from . import max_range as mr
+from .direct_kinematics import dk_paths
+
+
+@dataclass
+class RangeProblem:
+    """A built max-range problem."""
+
+    config: MaxRangeProblem
+    spec: mr.RangeSpec
+    samples: np.ndarray  # unit-cube samples of the NLP
+    bisection_samples: np.ndarray
+
+
+def build(config: MaxRangeProblem, robot: Robot | None = None) -> RangeProblem:
+    robot = robot or Robot.from_config(config.robot)
+    spec = mr.RangeSpec(
+        robot=robot, common=config.range == "common", weights=np.array(config.weights),
+        lower=config.lower, upper=config.upper, j1_margin=config.margins.j1,
+        det_margin=config.margins.det_j2, initial_range=config.initial_range,
+        ipopt=config.ipopt.model_dump())
+    s = config.sampling
+    U = mr.unit_samples(s.corners, s.faces, s.sobol, s.seed)
+    Ub = mr.unit_samples(True, True, config.bisection.sobol, s.seed)
+    return RangeProblem(config, spec, U, Ub)
+
+
+def run_formulation(problem: RangeProblem, formulation: str,
+                    progress: bool = False) -> mr.RangeSolution:
+    """Solve with one formulation (no verification)."""
+    cfg, spec = problem.config, problem.spec
+    if formulation == "sampled_nlp":
+        return mr.solve_sampled(spec, problem.samples)
+    if formulation == "exchange":
+        ex = cfg.exchange
+        return mr.solve_exchange(spec, problem.samples, max_rounds=ex.max_rounds, scan=ex.scan,
+                                 starts=ex.starts, add_per_round=ex.add_per_round,
+                                 tolerance=ex.tolerance, progress=progress)
+    if formulation == "bisection":
+        return mr.solve_bisection(spec, problem.bisection_samples,
+                                  tolerance=cfg.bisection.tolerance, progress=progress)
+    raise ValueError(formulation)  # unreachable: the schema restricts the name
+
+
+def off_branch_samples(spec: mr.RangeSpec, sol: mr.RangeSolution) -> int:
+    """NLP samples whose pose is not the home-branch DK pose at the solution (a 'cheat')."""
+    if sol.samples is None or sol.sample_poses is None:
+        return 0
+    robot = spec.robot
+    out = dk_paths(robot, sol.box.theta(sol.samples), robot.home.pose)
+    far = np.max(np.abs(out["pose"] - sol.sample_poses), axis=1) > 1e-6
+    return int(np.sum(~out["success"] | far))
+
+
+def solve_and_verify(problem: RangeProblem, formulation: str,
+                     progress: bool = False) -> tuple[mr.RangeSolution, Result]:
+    """One formulation, then :func:`~rss6opt.formulations.max_range.verify` of its box."""
+    cfg, spec = problem.config, problem.spec
+    t0 = time.perf_counter()
+    try:
+        sol = run_formulation(problem, formulation, progress)
+    except mr.InfeasibleRange as exc:
+        values = {"formulation": formulation, "verified": False,
+                  "margins_at_home": dict(zip(mr.MARGIN_NAMES, exc.margins_at_home.tolist(),
+                                              strict=True))}
+        return None, Result(Status.INFEASIBLE, str(exc), values, {},
+                            {"solve": time.perf_counter() - t0})
+    t_solve = time.perf_counter() - t0
+    verification = None
+    if sol.status.success:
+        v = cfg.verification
+        verification = mr.verify(spec, sol.box, sobol=v.sobol, seed=v.seed, max_step=v.max_step,
+                                 refine=v.refine, refine_starts=v.refine_starts,
+                                 tolerance=v.tolerance, progress=progress)
+    sol.verification = verification
+    t_verify = time.perf_counter() - t0 - t_solve
+    status, reason = sol.status, sol.reason
+    if sol.status.success and not verification.verified:
+        status, reason = Status.NOT_VERIFIED, f"{formulation}: {verification.reason}"
+    elif sol.status.success:
+        reason = f"{formulation}: {sol.reason}; {verification.reason}"
+    n_off = off_branch_samples(spec, sol) if formulation != "bisection" else 0
+    return sol, Result(status, reason, solution_values(problem, sol, n_off),
+                       {"nlp": sol.nlp, "ipopt": sol.last_nlp.stats() if sol.last_nlp else {}},
+                       {"solve": t_solve, "verify": t_verify, **{f"solve.{k}": v for k, v in
+                                                                sol.timings.items()}})
+
+
+def solution_values(problem: RangeProblem, sol: mr.RangeSolution, n_off: int = 0) -> dict:
+    """The ``result.json`` values of a range solution."""
+    spec = problem.spec
+    theta0 = spec.robot.geometry.theta0
+    box = sol.box
+    v = sol.verification
+    values = {
+        "formulation": sol.formulation,
+        "range": "common" if spec.common else "per_chain",
+        "theta_min": box.lo, "theta_max": box.hi,
+        "theta_min_abs": theta0 + box.lo, "theta_max_abs": theta0 + box.hi,
+        "theta0": theta0,
+        "weights": spec.weights,
+        "objective": sol.objective,
+        "margins_required": {"j1": spec.j1_margin, "det_j2": spec.det_margin},
+        "verified": bool(v.verified) if v else False,
+        "verification": v.as_dict() if v else None,
+        "binding": sol.binding,
+        "history": sol.history,
+        "nlp": {**sol.nlp, "samples_off_home_branch": n_off},
+        "units": "rad; theta_min/theta_max relative to theta0, *_abs are crank angles "
+                 "phi = theta0 + theta measured from u_i about w_i",
+    }
+    if spec.common:
+        values["paper_comparison"] = {
+            "paper_common_range": mr.PAPER_COMMON_RANGE,
+            "found_common_range": float(box.hi[0]),
+            "difference": float(box.hi[0] - mr.PAPER_COMMON_RANGE),
+            "note": "the paper gives no crank or rod length; rss6opt's paper robot assumes "
+                    "l_TB = 55 mm, l_AT = 250 mm (SPEC.md), so only the order of agreement "
+                    "is meaningful",
+        }
+    return values
+
+
+def solve(problem: RangeProblem, progress: bool = False) -> Result:
+    """``solve``: the file's formulation, verified."""
+    sol, result = solve_and_verify(problem, problem.config.formulation, progress)
+    return result
+
+
+def compare(problem: RangeProblem, progress: bool = False) -> Result:
+    """``compare``: every applicable formulation, each verified, side by side."""
+    names = problem.config.formulations or [
+        f for f in FORMULATIONS if problem.spec.common or f != "bisection"]
+    rows, results = [], {}
+    for name in names:
+        sol, res = solve_and_verify(problem, name, progress)
+        results[name] = res.values
+        v = res.values.get("verification") or {}
+        rows.append({
+            "formulation": name,
+            "status": res.status.value,
+            "verified": res.values.get("verified", False),
+            "objective": res.values.get("objective"),
+            "theta_max_mean": float(np.mean(res.values["theta_max"])) if sol else None,
+            "theta_min_mean": float(np.mean(res.values["theta_min"])) if sol else None,
+            "min_j1_margin": v.get("min_j1_margin"),
+            "min_det_margin": v.get("min_det_margin"),
+            "samples": (sol.nlp.get("samples") if sol else None),
+            "variables": (sol.nlp.get("variables") if sol else None),
+            "constraints": (sol.nlp.get("constraints") if sol else None),
+            "solve_s": res.timings.get("solve"),
+            "verify_s": res.timings.get("verify"),
+        })
+    objs = [r["objective"] for r in rows if r["objective"] is not None]
+    spread = (max(objs) - min(objs)) if objs else float("nan")
+    all_ok = all(r["verified"] for r in rows)
+    # For a common range the objective is 12 r (Σλ = 6): the spread in r is spread / (2 Σλ).
+    scale = 2 * float(np.sum(problem.spec.weights))
+    status = Status.SOLVED if all_ok else Status.NOT_VERIFIED
+    reason = (f"{len(rows)} formulations; {'all verified' if all_ok else 'not all verified'}; "
+              f"objective spread {spread:.3g} (= {spread / scale:.3g} rad of mean half-width)")
+    return Result(status, reason, {"rows": rows, "results": results,
+                                   "objective_spread": spread,
+                                   "half_width_spread": spread / scale}, {}, {})

@@ -1,0 +1,114 @@
+"""Pictures of max-range results (from result values only)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from . import new_figure, save
+
+CHAINS = [f"chain {i + 1}" for i in range(6)]
+
+
+def ranges_figure(values: dict, path: Path, title: str) -> Path:
+    """Proper range per chain: bars from θmin to θmax (rad, relative to θ0)."""
+    lo, hi = np.asarray(values["theta_min"]), np.asarray(values["theta_max"])
+    fig, axes = new_figure(title, size=(7.5, 4.2))
+    ax = axes[0][0]
+    x = np.arange(6)
+    ax.bar(x, hi - lo, bottom=lo, color="tab:blue", alpha=0.75, label="proper range")
+    for i in range(6):
+        ax.text(i, hi[i] + 0.03, f"{hi[i]:+.4f}", ha="center", fontsize=8)
+        ax.text(i, lo[i] - 0.09, f"{lo[i]:+.4f}", ha="center", fontsize=8)
+    pc = values.get("paper_comparison")
+    if pc:
+        ax.axhline(pc["paper_common_range"], color="tab:red", ls="--", lw=1,
+                   label=f"paper ±{pc['paper_common_range']} rad (other lengths)")
+        ax.axhline(-pc["paper_common_range"], color="tab:red", ls="--", lw=1)
+    ax.axhline(0, color="k", lw=0.8)
+    ax.set_xticks(x, CHAINS)
+    ax.set_ylabel("θ relative to θ0 (rad)")
+    ax.set_ylim(min(lo.min(), -1) * 1.25, max(hi.max(), 1) * 1.25)
+    ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=2)
+    ax.grid(alpha=0.3, axis="y")
+    return save(fig, path)
+
+
+def worst_path_figure(values: dict, path: Path, title: str) -> Path | None:
+    """Margins along the segment from home to the verification's worst θ."""
+    v = values.get("verification") or {}
+    wp = v.get("worst_path") if isinstance(v, dict) else None
+    if not wp:
+        return None
+    s = np.asarray(wp["s"])
+    m = np.asarray(wp["margins"])
+    fig, axes = new_figure(title, ncols=2, size=(11, 4.2))
+    ax = axes[0][0]
+    for i in range(6):
+        ax.plot(s, m[:, i], label=CHAINS[i])
+    req = values["margins_required"]
+    ax.axhline(req["j1"], color="k", ls="--", lw=1, label=f"required {req['j1']:g}")
+    ax.set_xlabel("s along θ = s·θ_worst from home")
+    ax.set_ylabel("J1 margin b_i·s_i·sw_i (dimensionless)")
+    ax.set_title("bifurcation margins", fontsize=10)
+    ax.legend(fontsize=7, ncol=2)
+    ax.grid(alpha=0.3)
+    ax = axes[0][1]
+    ax.plot(s, m[:, 6], color="tab:purple")
+    ax.axhline(req["det_j2"], color="k", ls="--", lw=1, label=f"required {req['det_j2']:g}")
+    ax.set_xlabel("s along θ = s·θ_worst from home")
+    ax.set_ylabel("σ·det J2 / L_c³ (dimensionless)")
+    ax.set_title("parallel-singularity margin", fontsize=10)
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    end = np.round(np.asarray(wp["theta_end"]), 3).tolist()
+    fig.text(0.5, -0.02, f"θ_worst = {end} rad", ha="center", fontsize=8)
+    return save(fig, path)
+
+
+def history_figure(values: dict, path: Path, title: str) -> Path | None:
+    """Exchange rounds: objective and worst slack found over the whole box."""
+    hist = values.get("history") or []
+    if not hist or "round" not in hist[0]:
+        return None
+    rounds = [h["round"] for h in hist]
+    fig, axes = new_figure(title, ncols=2, size=(10, 3.8))
+    ax = axes[0][0]
+    ax.plot(rounds, [h["objective"] for h in hist], "o-")
+    ax.set_xlabel("exchange round")
+    ax.set_ylabel("Σ λ_i (θmax,i − θmin,i) (rad)")
+    ax.grid(alpha=0.3)
+    ax = axes[0][1]
+    slack = [h["worst_slack"] for h in hist]
+    ax.plot(rounds, slack, "o-", color="tab:red")
+    ax.axhline(0, color="k", lw=0.8)
+    ax.set_xlabel("exchange round")
+    ax.set_ylabel("worst margin − required (dimensionless)")
+    ax.set_yscale("symlog", linthresh=1e-6)
+    ax.grid(alpha=0.3)
+    for ax in axes[0]:
+        ax.set_xticks(rounds)
+    return save(fig, path)
+
+
+def comparison_figure(rows: list, path: Path, title: str) -> Path:
+    fig, axes = new_figure(title, ncols=2, size=(10, 3.8))
+    names = [r["formulation"] for r in rows]
+    x = np.arange(len(rows))
+    ax = axes[0][0]
+    ax.bar(x, [r["objective"] or 0 for r in rows],
+           color=["tab:green" if r["verified"] else "tab:red" for r in rows])
+    ax.set_xticks(x, names)
+    ax.set_ylabel("Σ λ_i (θmax,i − θmin,i) (rad)")
+    ax.set_title("objective (green: verified)", fontsize=10)
+    objs = [r["objective"] for r in rows if r["objective"]]
+    if objs:
+        ax.set_ylim(min(objs) * 0.98, max(objs) * 1.01)
+    ax = axes[0][1]
+    ax.bar(x - 0.2, [r["solve_s"] or 0 for r in rows], 0.4, label="solve")
+    ax.bar(x + 0.2, [r["verify_s"] or 0 for r in rows], 0.4, label="verify")
+    ax.set_xticks(x, names)
+    ax.set_ylabel("wall time (s)")
+    ax.legend(fontsize=8)
+    return save(fig, path)

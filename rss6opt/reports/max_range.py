@@ -1,0 +1,68 @@
+"""Files of ``max_range`` problems and the jobs for ``solve`` and ``compare``."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..formulations import range_problem
+from ..pipeline import register_job
+from ..plots import max_range as plots
+from ..results import markdown_table, write_csv_atomic, write_result, write_text_atomic
+from ..solve import Result
+
+COLUMNS = ["formulation", "status", "verified", "objective", "theta_min_mean", "theta_max_mean",
+           "min_j1_margin", "min_det_margin", "samples", "variables", "constraints", "solve_s",
+           "verify_s"]
+HEADERS = ["formulation", "status", "verified", "Σλ(θmax−θmin)", "mean θmin", "mean θmax",
+           "min J1 margin", "min det margin", "samples", "NLP vars", "NLP cons", "solve s",
+           "verify s"]
+
+FORMATS = {"objective": ".6f", "theta_min_mean": ".6f", "theta_max_mean": ".6f",
+           "min_j1_margin": ".6g", "min_det_margin": ".4g", "solve_s": ".1f", "verify_s": ".1f"}
+
+
+def report_solve(result: Result, problem: range_problem.RangeProblem, out_dir: Path
+                 ) -> list[Path]:
+    out_dir = Path(out_dir)
+    files = [write_result(out_dir, "max_range", problem.config, result)]
+    v = result.values
+    if "theta_min" in v:
+        name = problem.config.name
+        files.append(plots.ranges_figure(v, out_dir / "ranges.png",
+                                         f"{name}: proper motion range per chain "
+                                         f"({v['formulation']}, verified={v['verified']})"))
+        f = plots.worst_path_figure(v, out_dir / "worst_path.png",
+                                    f"{name}: margins from home to the worst θ of the box")
+        if f:
+            files.append(f)
+        f = plots.history_figure(v, out_dir / "exchange_history.png",
+                                 f"{name}: exchange rounds")
+        if f:
+            files.append(f)
+    return files
+
+
+def report_compare(result: Result, problem: range_problem.RangeProblem, out_dir: Path
+                   ) -> list[Path]:
+    out_dir = Path(out_dir)
+    files = [write_result(out_dir, "max_range.compare", problem.config, result)]
+    rows = result.values["rows"]
+    files.append(write_csv_atomic(out_dir / "comparison.csv", rows, COLUMNS))
+    spec = problem.spec
+    md = [f"# Max-range formulations compared: {problem.config.name}\n\n",
+          f"Robot '{spec.robot.name}', {'common' if spec.common else 'per-chain'} range, "
+          f"weights {[float(w) for w in spec.weights]}, margins J1 ≥ {spec.j1_margin:g}, det J2 ≥ "
+          f"{spec.det_margin:g}. Every box is verified the same way (corners + "
+          f"{problem.config.verification.sobol} Sobol points by DK continuation from home, "
+          "then local worst-case NLPs). Wall times on this machine, same run.\n\n",
+          markdown_table(rows, COLUMNS, HEADERS, FORMATS),
+          f"\n{result.reason}\n"]
+    files.append(write_text_atomic(out_dir / "comparison.md", "".join(md)))
+    files.append(plots.comparison_figure(rows, out_dir / "comparison.png",
+                                         f"{problem.config.name}: formulations compared"))
+    return files
+
+
+register_job("max_range", range_problem.build, range_problem.solve, report_solve)
+register_job("max_range", range_problem.build, range_problem.compare, report_compare,
+             comparison=True)
