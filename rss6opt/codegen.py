@@ -884,6 +884,7 @@ class Evaluator(Mapping):
 
 
 _EVALUATORS: dict[tuple, Evaluator] = {}
+_COMPILED: dict[tuple, tuple] = {}
 _LOCK = threading.Lock()
 
 
@@ -952,6 +953,20 @@ def compiled_functions(functions: Mapping[str, ca.Function], tag: str,
     if backend not in ("auto", "sx", "compiled"):
         raise CodegenInputError(f"backend: expected 'auto', 'sx' or 'compiled', got {backend!r}")
     plain = dict(functions)
+    # One build per Function object per process: the memo holds the Functions, so their ids
+    # stay unique while cached.
+    key = (tag, backend, str(cache_dir), compiler, tuple((k, id(f)) for k, f in plain.items()))
+    with _LOCK:
+        if key in _COMPILED:
+            return _COMPILED[key][0]
+    ev = _compiled_functions(plain, tag, backend, cache_dir, compiler)
+    with _LOCK:
+        _COMPILED[key] = (ev, list(plain.values()))
+    return ev
+
+
+def _compiled_functions(plain: dict[str, ca.Function], tag: str, backend: str,
+                        cache_dir: str | Path | None, compiler: str | None) -> Evaluator:
     if backend == "sx":
         return Evaluator(plain, "sx", "sx", "SX backend requested")
     if find_compiler(compiler) is None and backend == "auto":

@@ -14,6 +14,7 @@ from pydantic import Field, field_validator, model_validator
 
 from . import ProblemBase, register_kind
 from .base import Angle, StrictModel
+from .evaluation import EvaluationConfig
 
 FORMULATIONS = ("sampled_nlp", "exchange", "bisection")
 Formulation = Literal["sampled_nlp", "exchange", "bisection"]
@@ -101,6 +102,9 @@ class MaxRangeProblem(ProblemBase):
     verification: VerificationSettings = Field(default_factory=VerificationSettings)
     bisection: BisectionSettings = Field(default_factory=BisectionSettings)
     ipopt: IpoptSettings = Field(default_factory=IpoptSettings)
+    evaluation: EvaluationConfig = Field(
+        default_factory=EvaluationConfig,
+        description="backend of the batch DK continuation in the scans and the verification")
 
     @field_validator("weights")
     @classmethod

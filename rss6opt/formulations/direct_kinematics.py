@@ -324,6 +324,16 @@ def continuation_step_function(kin: Kinematics, newton_iter: int = 6,
     return fn
 
 
+def continuation_step_evaluator(robot: Robot, tol: float = DK_TOL_MM, evaluation=None):
+    """``{"step": continuation step}`` on the requested backend (an ``Evaluator``, whose
+    ``describe()`` says which backend was used and why); ``evaluation=None`` keeps SX."""
+    from ..codegen import compiled_functions
+
+    fn = continuation_step_function(robot.kinematics, tol=tol)
+    tag = f"{robot.name}_{robot.geometry.parameter_hash}_{fn.name()}"
+    return compiled_functions({"step": fn}, tag, "sx" if evaluation is None else evaluation)
+
+
 @dataclass
 class DKPathResult:
     """Outcome of following one DK branch along ``θ(s) = θ_from + s (θ_to − θ_from)``.
@@ -473,7 +483,7 @@ def dk_theta_space(robot: Robot, theta, guess, max_step: float = 0.05, min_step:
 def dk_paths(robot: Robot, theta_to: np.ndarray, pose_from, theta_from=None,
              max_step: float = 0.05, tol: float = DK_TOL_MM, jump_ratio: float = 0.5,
              working_mode=None, assembly_mode: int | None = None, fallback: bool = True,
-             progress=None) -> dict[str, np.ndarray]:
+             progress=None, evaluation=None) -> dict[str, np.ndarray]:
     """:func:`dk_path` for many targets at once, from one start configuration.
 
     All segments ``θ_from → θ_to[k]`` are marched in lockstep with the same number of equal
@@ -496,6 +506,8 @@ def dk_paths(robot: Robot, theta_to: np.ndarray, pose_from, theta_from=None,
     """
     theta_to = np.atleast_2d(np.asarray(theta_to, float))
     n = theta_to.shape[0]
+    # evaluation: None (SX) or a backend / EvaluationConfig for rss6opt.codegen.
+    step = continuation_step_evaluator(robot, tol, evaluation)["step"]
     th_a = np.zeros(6) if theta_from is None else np.asarray(theta_from, float).ravel()
     pose0 = np.asarray(pose_from, float).ravel()
     wm0, am0, j1s0, det0 = mode_of(robot, pose0, th_a)
@@ -503,7 +515,7 @@ def dk_paths(robot: Robot, theta_to: np.ndarray, pose_from, theta_from=None,
     am = am0 if assembly_mode is None else int(assembly_mode)
     span = np.max(np.abs(theta_to - th_a), axis=1) if n else np.zeros(0)
     n_steps = max(1, int(np.ceil(np.max(span, initial=0.0) / max_step)))
-    step_fn = continuation_step_function(robot.kinematics, tol=tol).map(n)
+    step_fn = step.map(n)
     poses = np.tile(pose0[:, None], (1, n))
     ok = np.ones(n, bool)
     min_j1 = np.full(n, float(np.min(wm * j1s0)))

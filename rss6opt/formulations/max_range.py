@@ -34,6 +34,7 @@ import itertools
 import time
 import warnings
 from dataclasses import dataclass, field
+from typing import Any
 
 import casadi as ca
 import numpy as np
@@ -75,6 +76,8 @@ class RangeSpec:
     det_margin: float = 1e-3
     initial_range: float = 0.3
     ipopt: dict = field(default_factory=lambda: {"tol": 1e-8, "max_iter": 500})
+    # Backend of the batch DK continuation (rss6opt.codegen; None: SX).
+    evaluation: Any = None
 
     @property
     def required(self) -> np.ndarray:
@@ -350,7 +353,7 @@ class SampledNLP:
 def _initial_poses(spec: RangeSpec, box: Box, U: np.ndarray) -> np.ndarray:
     """Home-branch DK poses at every sample of ``box`` by continuation from home."""
     robot = spec.robot
-    out = dk_paths(robot, box.theta(U), robot.home.pose)
+    out = dk_paths(robot, box.theta(U), robot.home.pose, evaluation=spec.evaluation)
     if not out["success"].all():
         k = int(np.flatnonzero(~out["success"])[0])
         raise InputError(
@@ -441,7 +444,7 @@ def worst_case_search(spec: RangeSpec, box: Box, scan: int = 1024, starts: int =
     fn = margins_function(robot)
     U = unit_samples(True, True, scan, seed)
     thetas = box.theta(U)
-    out = dk_paths(robot, thetas, robot.home.pose)
+    out = dk_paths(robot, thetas, robot.home.pose, evaluation=spec.evaluation)
     points: list[WorstPoint] = []
     for k in np.flatnonzero(~out["success"]):
         # The target itself is the point to add (the box must shrink until it is reachable);
@@ -540,7 +543,8 @@ def solve_exchange(spec: RangeSpec, U: np.ndarray, max_rounds: int = 8, scan: in
 def box_is_proper(spec: RangeSpec, box: Box, U: np.ndarray, tolerance: float = 0.0) -> bool:
     """Every sample of ``box`` reached by continuation from home, margins met (within tol)."""
     robot = spec.robot
-    out = dk_paths(robot, box.theta(U), robot.home.pose, fallback=False)
+    out = dk_paths(robot, box.theta(U), robot.home.pose, fallback=False,
+                   evaluation=spec.evaluation)
     if not out["success"].all():
         return False
     return bool(np.min(out["min_j1_margin"]) >= spec.j1_margin - tolerance
@@ -592,7 +596,8 @@ def verify(spec: RangeSpec, box: Box, sobol: int = 10000, seed: int = 20260,
     thetas = box.theta(U)
     n_steps = max(1, int(np.ceil(np.max(np.abs(thetas), initial=0.0) / max_step)))
     bar = progress_bar(total=n_steps, desc="verify", enabled=progress or None)
-    out = dk_paths(robot, thetas, robot.home.pose, max_step=max_step, progress=bar)
+    out = dk_paths(robot, thetas, robot.home.pose, max_step=max_step, progress=bar,
+                   evaluation=spec.evaluation)
     bar.close()
     ok = out["success"]
     failures = [{"theta": thetas[k], "reason": out["reason"][k]} for k in np.flatnonzero(~ok)]

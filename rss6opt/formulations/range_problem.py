@@ -11,7 +11,7 @@ from ..config.max_range import FORMULATIONS, MaxRangeProblem
 from ..robot import Robot
 from ..solve import Result, Status
 from . import max_range as mr
-from .direct_kinematics import dk_paths
+from .direct_kinematics import continuation_step_evaluator, dk_paths
 
 
 @dataclass
@@ -30,7 +30,7 @@ def build(config: MaxRangeProblem, robot: Robot | None = None) -> RangeProblem:
         robot=robot, common=config.range == "common", weights=np.array(config.weights),
         lower=config.lower, upper=config.upper, j1_margin=config.margins.j1,
         det_margin=config.margins.det_j2, initial_range=config.initial_range,
-        ipopt=config.ipopt.model_dump())
+        ipopt=config.ipopt.model_dump(), evaluation=config.evaluation)
     s = config.sampling
     U = mr.unit_samples(s.corners, s.faces, s.sobol, s.seed)
     Ub = mr.unit_samples(True, True, config.bisection.sobol, s.seed)
@@ -59,7 +59,8 @@ def off_branch_samples(spec: mr.RangeSpec, sol: mr.RangeSolution) -> int:
     if sol.samples is None or sol.sample_poses is None:
         return 0
     robot = spec.robot
-    out = dk_paths(robot, sol.box.theta(sol.samples), robot.home.pose)
+    out = dk_paths(robot, sol.box.theta(sol.samples), robot.home.pose,
+                   evaluation=spec.evaluation)
     far = np.max(np.abs(out["pose"] - sol.sample_poses), axis=1) > 1e-6
     return int(np.sum(~out["success"] | far))
 
@@ -118,6 +119,8 @@ def solution_values(problem: RangeProblem, sol: mr.RangeSolution, n_off: int = 0
         "binding": sol.binding,
         "history": sol.history,
         "nlp": {**sol.nlp, "samples_off_home_branch": n_off},
+        "evaluation": continuation_step_evaluator(spec.robot, evaluation=spec.evaluation
+                                                  ).describe(),
         "units": "rad; theta_min/theta_max relative to theta0, *_abs are crank angles "
                  "phi = theta0 + theta measured from u_i about w_i",
     }
