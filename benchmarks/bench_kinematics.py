@@ -20,8 +20,13 @@ paper robot (problems/robots/paper.yaml):
   (``robot.dk(theta, guess, method=...)`` per pose from Python, which includes its closure and
   mode bookkeeping).
 
-``max_range.seconds_by_samples`` and ``verify.samples_per_s`` need the motion-range problem
-(issue 6), which does not exist yet: they are not measured (no placeholder numbers).
+* ``verify.samples_per_s``: the whole-box verification of the maximal motion range
+  (:func:`rss6opt.formulations.max_range.verify`, corners + Sobol points, each reached by DK
+  continuation from home) of the common box r = 0.99 rad, with the continuation step
+  ``compiled`` and, as the baseline, on ``sx``;
+* ``max_range.seconds_by_samples``: one ``sampled_nlp`` solve (IPOPT) with 64, 256, 1024 and
+  4096 Sobol samples (quick: 64 and 256); the baseline is linear growth from 64 samples, and
+  ``growth_exponent`` the log-log slope (1 = linear).
 """
 
 from __future__ import annotations
@@ -63,10 +68,12 @@ TARGETS = {
 }
 SIZES = {
     False: {"ik_n": 200_000, "ik_rep_c": 20, "ik_rep_py": 3, "dk_n": 20_000, "dk_rep_c": 10,
-            "dk_rep_py": 3, "dk_slow_n": 300},
+            "dk_rep_py": 3, "dk_slow_n": 300, "verify_n": 4096,
+            "range_samples": [64, 256, 1024, 4096]},
     True: {"ik_n": 50_000, "ik_rep_c": 10, "ik_rep_py": 2, "dk_n": 5_000, "dk_rep_c": 5,
-           "dk_rep_py": 1, "dk_slow_n": 60},
+           "dk_rep_py": 1, "dk_slow_n": 60, "verify_n": 1024, "range_samples": [64, 256]},
 }
+VERIFY_BOX_RANGE = 0.99  # rad: about the proper common range of the paper robot
 NEAR_HOME = np.array([3.0, 3.0, 3.0, 0.02, 0.02, 0.02])
 GUESS_OFFSET = np.array([0.5, 0.5, 0.5, 0.005, 0.005, 0.005])
 
@@ -285,6 +292,45 @@ def bench_dk(robot, ctimer: CTimer, sx, size: dict, rng) -> dict:
                    "methods": rows, "check": agree}}
 
 
+# ----------------------------------------------------------------------------- motion range
+def bench_range(robot, size: dict, log=print) -> dict:
+    from rss6opt.formulations import max_range as mr
+
+    box = mr.Box.symmetric(VERIFY_BOX_RANGE)
+    rows = {}
+    for backend in ("compiled", "sx"):
+        spec = mr.RangeSpec(robot=robot, evaluation=None if backend == "sx" else backend)
+        mr.verify(spec, box, sobol=16, refine=False)  # builds and caches the Functions
+        t0 = time.perf_counter()
+        v = mr.verify(spec, box, sobol=size["verify_n"], refine=False)
+        elapsed = time.perf_counter() - t0
+        n = int(v.as_dict()["samples"])
+        rows[backend] = {"samples_per_s": n / elapsed, "samples": n, "verified": bool(v.verified)}
+    spec = mr.RangeSpec(robot=robot, evaluation="compiled")
+    seconds = {}
+    for n in size["range_samples"]:
+        log(f"  max_range sampled_nlp, {n} samples ...")
+        U = mr.unit_samples(False, False, n, 0)
+        t0 = time.perf_counter()
+        sol = mr.solve_sampled(spec, U)
+        seconds[str(n)] = {"seconds": time.perf_counter() - t0,
+                           "status": getattr(sol.status, "value", str(sol.status)),
+                           "objective": sol.objective}
+    ns = np.array([int(k) for k in seconds])
+    ts = np.array([v["seconds"] for v in seconds.values()])
+    exponent = float(np.polyfit(np.log(ns), np.log(ts), 1)[0]) if len(ns) > 1 else None
+    return {
+        "verify": {"what": f"whole-box verification of the common box r = {VERIFY_BOX_RANGE} "
+                   "rad (corners + Sobol, DK continuation from home, no refinement NLPs)",
+                   "samples_per_s": {k: v["samples_per_s"] for k, v in rows.items()},
+                   "runs": rows},
+        "max_range": {"what": "one sampled_nlp solve (IPOPT) with n Sobol samples",
+                      "seconds_by_samples": {k: v["seconds"] for k, v in seconds.items()},
+                      "linear_from_smallest": {str(n): float(ts[0] * n / ns[0]) for n in ns},
+                      "growth_exponent": exponent, "runs": seconds},
+    }
+
+
 # ----------------------------------------------------------------------------- report
 def _targets(res: dict) -> list[dict]:
     ik = res["ik_batch"]["poses_per_s"]
@@ -296,15 +342,20 @@ def _targets(res: dict) -> list[dict]:
         met = value >= target if higher else value <= target
         by = (target / value if higher else value / target)
         return {"target": name, "measured": value, "required": target, "unit": unit,
-                "met": met, "missed_by": None if met else f"{by:.2f}x short"}
+                "met": met,
+                "missed_by": None if met else f"{by:.2f}x {'short' if higher else 'over'}"}
 
+    out = []
+    if "max_range" in res and res["max_range"]["growth_exponent"] is not None:
+        out.append(row("max-range time growth exponent (1 = linear)",
+                       res["max_range"]["growth_exponent"], 1.0, False, "-"))
     return [
         row("IK+J1+J2 from C, poses/s", ik["c"], TARGETS["ik_c_poses_per_s"], True, "poses/s"),
         row("IK+J1+J2 C / numpy", c_ratio, TARGETS["ik_c_over_numpy"], True, "x"),
         row("DK from C, us/solve", dk["c_newton"]["us_per_solve"], TARGETS["dk_c_us"], False,
             "us"),
         row("DK scipy / C", s_ratio, TARGETS["dk_scipy_over_c"], True, "x"),
-    ]
+    ] + out
 
 
 def _markdown(doc: dict) -> str:
@@ -344,10 +395,22 @@ def _markdown(doc: dict) -> str:
         f"\nC vs SX DK: pose {dk['check']['c_vs_sx_pose_rel']:.1e} relative, same iteration "
         f"counts: {dk['check']['c_vs_sx_iterations_equal']}. Max pose error is against the "
         "true pose (mm or rad).\n\n## Targets\n\n" + markdown_table(tgt) +
-        "\n## Not measured\n\n"
-        "`max_range.seconds_by_samples` (64, 256, 1024, 4096 samples) and "
-        "`verify.samples_per_s` need the maximal-motion-range problem and its verification "
-        "(issue 6), which are not written yet. They are left out rather than estimated.\n"
+        _range_markdown(doc)
+    )
+
+
+def _range_markdown(doc: dict) -> str:
+    ver, mxr = doc["verify"], doc["max_range"]
+    base = ver["samples_per_s"]["sx"]
+    vrows = [{"backend": k, "samples/s": v, "vs sx": v / base, "samples": ver["runs"][k]["samples"],
+              "verified": ver["runs"][k]["verified"]} for k, v in ver["samples_per_s"].items()]
+    mrows = [{"samples": k, "seconds": v, "linear from 64": mxr["linear_from_smallest"][k],
+              "status": mxr["runs"][k]["status"]} for k, v in mxr["seconds_by_samples"].items()]
+    exp = mxr["growth_exponent"]
+    return (
+        f"\n## `verify.samples_per_s` — {ver['what']}\n\n" + markdown_table(vrows) +
+        f"\n## `max_range.seconds_by_samples` — {mxr['what']}\n\n" + markdown_table(mrows) +
+        (f"\nGrowth exponent (log-log slope): {exp:.2f} (1 = linear).\n" if exp else "")
     )
 
 
@@ -369,6 +432,8 @@ def run(quick: bool = False, out_dir: str | Path = "results/benchmarks",
         res = bench_ik(robot, ctimer, native, ev, sx, size, rng)
         log("direct kinematics ...")
         res.update(bench_dk(robot, ctimer, sx, size, rng))
+        log("motion range: verification and sampled NLP ...")
+        res.update(bench_range(robot, size, log))
     doc = {
         "created": datetime.now(timezone.utc).isoformat(timespec="seconds"),
         "quick": bool(quick),
@@ -377,10 +442,6 @@ def run(quick: bool = False, out_dir: str | Path = "results/benchmarks",
         "robot": {"file": "problems/robots/paper.yaml", "parameter_hash":
                   robot.geometry.parameter_hash},
         **res,
-        "not_measured": {
-            "max_range.seconds_by_samples": "needs the max-range problem (issue 6), not written",
-            "verify.samples_per_s": "needs the range verification (issue 6), not written",
-        },
         "seconds": time.perf_counter() - t_start,
     }
     doc["targets"] = _targets(doc)
