@@ -3,3 +3,4 @@
 
 from .reports import direct_kinematics  # noqa: F401
 from .reports import max_range  # noqa: F401
+from .reports import sweep  # noqa: F401

@@ -7,6 +7,7 @@ Each problem kind registers a :class:`Job`: ``build(problem) -> built`` (no solv
 
 from __future__ import annotations
 
+import inspect
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -67,10 +68,14 @@ def run(problem: ProblemBase, out_dir: str | Path | None = None, progress: bool 
     t0 = time.perf_counter()
     built = job.build(problem)
     t_build = time.perf_counter() - t0
-    result = job.solve(built, progress=progress)
+    out = output_dir(problem, out_dir)
+    kwargs = {"progress": progress}
+    if "out_dir" in inspect.signature(job.solve).parameters:  # jobs that keep partial results
+        kwargs["out_dir"] = out
+    result = job.solve(built, **kwargs)
     result.timings.setdefault("build", t_build)
     result.timings["total"] = time.perf_counter() - t0
-    files = job.report(result, built, output_dir(problem, out_dir))
+    files = job.report(result, built, out)
     return result, files
 
 

@@ -251,6 +251,9 @@ def load_problem(path: str | Path) -> ProblemBase:
             f"kind: unknown problem kind {kind!r}{hint} "
             f"(expected one of {', '.join(sorted(PROBLEM_KINDS))})",
         )
+    prepare = getattr(PROBLEM_KINDS[kind], "prepare", None)
+    if prepare is not None:  # a kind may default fields from other files (a sweep's robot)
+        data = prepare(data, path)
     robot = _resolve_robot(data, file, path.parent)
     data = {**data, "robot": robot}
     problem = _validate(PROBLEM_KINDS[kind], data, file)

@@ -2,3 +2,4 @@
 # ruff: noqa: I001  (one import line per kind, in the order they were added)
 from . import direct_kinematics  # noqa: F401
 from . import max_range  # noqa: F401
+from . import sweep  # noqa: F401
