@@ -4,7 +4,6 @@
 * :data:`REFERENCE_ROWS` — SPEC.md's two reference rows (pose = exact home + offset).
 * :func:`closing_robot` — a random robot built *through* a chosen (pose, θ): its rod lengths are
   set to ``‖A_i(p) − T_i(θ)‖``, so the closure holds there by construction and IK must return θ.
-* hypothesis strategies for such robots, with axes along z or tilted.
 """
 
 from __future__ import annotations
@@ -13,7 +12,6 @@ import functools
 from pathlib import Path
 
 import numpy as np
-from hypothesis import strategies as st
 
 import rss6opt
 from rss6opt.robot import robot_from_dict
@@ -108,11 +106,6 @@ def closing_robot(seed: int, tilted: bool = False):
                    home_guess=pose)
     )
     return robot, pose, theta, g
-
-
-def closing_robots(tilted: bool = False):
-    """Hypothesis strategy of :func:`closing_robot` results."""
-    return st.integers(0, 2**32 - 1).map(lambda s: closing_robot(s, tilted))
 
 
 def paper_poses_in_theta_box(n: int, theta_limit: float = 0.9, seed: int = 0):

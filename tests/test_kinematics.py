@@ -13,7 +13,7 @@ from .problems import (
     PAPER_HOME,
     PAPER_WORKING_MODE,
     REFERENCE_ROWS,
-    closing_robots,
+    closing_robot,
     paper_robot,
 )
 
@@ -120,26 +120,17 @@ def _check_fd(robot, pose, theta, branch, J1, J2, rng):
     return True
 
 
+@pytest.mark.parametrize("tilted", [False, True], ids=["vertical_axes", "tilted_axes"])
 @SETTINGS
-@given(case=closing_robots(tilted=False), seed=st.integers(0, 1000))
-def test_random_robots_vertical_axes(case, seed):
-    robot, pose, theta, g = case
+@given(seed=st.integers(0, 2**32 - 1), fd_seed=st.integers(0, 1000))
+def test_random_robots(tilted, seed, fd_seed):
+    robot, pose, theta, g = closing_robot(seed, tilted)
     branch, J1, J2 = _check_robot(robot, pose, theta, g)
-    _check_fd(robot, pose, theta, branch, J1, J2, np.random.default_rng(seed))
-
-
-@SETTINGS
-@given(case=closing_robots(tilted=True), seed=st.integers(0, 1000))
-def test_random_robots_tilted_axes(case, seed):
-    robot, pose, theta, g = case
-    branch, J1, J2 = _check_robot(robot, pose, theta, g)
-    _check_fd(robot, pose, theta, branch, J1, J2, np.random.default_rng(seed))
+    _check_fd(robot, pose, theta, branch, J1, J2, np.random.default_rng(fd_seed))
 
 
 def test_fd_check_runs_on_most_random_robots():
     """The FD check above skips near-bifurcation cases; make sure it is not skipping them all."""
-    from .problems import closing_robot
-
     ran = 0
     for seed in range(60):
         robot, pose, theta, g = closing_robot(seed, tilted=seed % 2 == 1)
