@@ -130,6 +130,14 @@ class Kinematics:
     def ik_parts_expr(self, pose):
         """``(ψ, α, c)`` per chain with ``φ = ψ ± α``; ``α = acos(clip(c))``."""
         A, _ = self.platform_joints_expr(pose)
+        return self.ik_parts_from_joints_expr(A)
+
+    def ik_parts_from_joints_expr(self, A):
+        """``(ψ, α, c)`` from world platform joints ``A`` (3×6, mm), e.g. ``A = R a + t``.
+
+        Lets batch code pass the moment arms ``R a_i`` of a fixed orientation once and only the
+        position per pose (SPEC.md, "Inverse kinematics").
+        """
         d = A - self._B
         dc = ca.sum1(d * self._U).T
         ds = ca.sum1(d * self._V).T

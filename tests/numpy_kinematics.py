@@ -105,3 +105,50 @@ def from_geometry(geom) -> dict:
         "crank": np.array(geom.crank_lengths), "rod": np.array(geom.rod_lengths),
         "plat": np.array(geom.platform_joints), "theta0": np.array(geom.theta0),
     }
+
+
+# ---------------------------------------------------------------------------- batches
+# The same constructions vectorised over poses (N, 6), for checking many workspace samples.
+def joints_batch(g: dict, poses) -> np.ndarray:
+    """World platform joints ``(N, 6, 3)`` of poses ``(N, 6)``."""
+    poses = np.asarray(poses, float).reshape(-1, 6)
+    R = Rotation.from_euler("ZYX", poses[:, [5, 4, 3]]).as_matrix()  # (N, 3, 3)
+    return np.einsum("nij,kj->nki", R, np.asarray(g["plat"], float)) + poses[:, None, :3]
+
+
+def crank_tips_batch(g: dict, theta) -> np.ndarray:
+    """Crank tips ``(N, 6, 3)`` of crank angles ``(N, 6)`` (Rodrigues rotation of ``u_i``)."""
+    theta = np.asarray(theta, float).reshape(-1, 6)
+    tips = np.empty(theta.shape + (3,))
+    for i in range(6):
+        w = np.asarray(g["axes"][i], float)
+        w = w / np.linalg.norm(w)
+        u, _ = basis(w)
+        phi = theta[:, i] + g["theta0"][i]
+        # Rodrigues: R(phi, w) u = u cos + (w x u) sin + w (w.u)(1 - cos); w.u = 0.
+        tips[:, i] = (np.asarray(g["base"][i]) + g["crank"][i] * (
+            np.cos(phi)[:, None] * u + np.sin(phi)[:, None] * np.cross(w, u)))
+    return tips
+
+
+def closure_batch(g: dict, poses, theta) -> np.ndarray:
+    """``‖A_i − T_i‖ − l_AT,i`` ``(N, 6)``."""
+    diff = joints_batch(g, poses) - crank_tips_batch(g, theta)
+    return np.linalg.norm(diff, axis=2) - np.asarray(g["rod"], float)[None, :]
+
+
+def ik_batch(g: dict, poses, branch) -> tuple[np.ndarray, np.ndarray]:
+    """θ ``(N, 6)`` on ``branch`` (six ±1) and the reachability values c ``(N, 6)``."""
+    A = joints_batch(g, poses)
+    theta = np.empty(A.shape[:2])
+    cs = np.empty(A.shape[:2])
+    for i in range(6):
+        u, v = basis(g["axes"][i])
+        d = A[:, i] - np.asarray(g["base"][i])
+        dc, ds = d @ u, d @ v
+        l, L = g["crank"][i], g["rod"][i]
+        c = (np.einsum("nj,nj->n", d, d) + l * l - L * L) / (2 * l) / np.hypot(dc, ds)
+        cs[:, i] = c
+        phi = np.arctan2(ds, dc) + branch[i] * np.arccos(np.clip(c, -1, 1))
+        theta[:, i] = np.angle(np.exp(1j * (phi - g["theta0"][i])))
+    return theta, cs

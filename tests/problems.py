@@ -113,3 +113,40 @@ def closing_robot(seed: int, tilted: bool = False):
 def closing_robots(tilted: bool = False):
     """Hypothesis strategy of :func:`closing_robot` results."""
     return st.integers(0, 2**32 - 1).map(lambda s: closing_robot(s, tilted))
+
+
+# ---------------------------------------------------------------------------- workspace problems
+def write_problem(tmp_path: Path, data: dict, name: str = "problem") -> Path:
+    """Write a problem mapping as ``tmp_path/name.yaml`` (the robot path made absolute)."""
+    import yaml
+
+    data = dict(data)
+    if isinstance(data.get("robot"), str) and not Path(data["robot"]).is_absolute():
+        data["robot"] = str(PROBLEMS / data["robot"])
+    path = Path(tmp_path) / f"{name}.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    return path
+
+
+def workspace_data(step: float = 2.0, orientations=None, orientation_set=None, mc_count=None,
+                   constraints=None, region=None) -> dict:
+    """A ``kind: workspace`` mapping for the paper robot (default: level platform, 2 mm grid).
+
+    The default region contains the whole constant-orientation workspace at zero orientation.
+    """
+    data = {
+        "kind": "workspace",
+        "robot": "robots/paper.yaml",
+        "region": region or {"center": "home", "x": [-75, 85], "y": [-72, 72],
+                             "z": [-45, 30]},
+        "sampling": {"grid": {"step": step}},
+    }
+    if orientation_set is not None:
+        data["orientation_set"] = orientation_set
+    else:
+        data["orientations"] = orientations or [{"label": "level", "rpy": [0, 0, 0]}]
+    if mc_count:
+        data["sampling"]["monte_carlo"] = {"count": mc_count, "replicates": 16, "seed": 3}
+    if constraints:
+        data["constraints"] = constraints
+    return data

@@ -108,7 +108,7 @@ def _messages(err: ValidationError, prefix: tuple = (), data: Any = None) -> lis
             msg = f"unknown key '{loc[-1]}'"
             loc = loc[:-1]
         elif e["type"] in ("too_short", "too_long") and loc and loc[-1] in (
-            "chains", "working_mode"
+            "chains", "working_mode", "theta_limits", "branch"
         ):
             n = len(e["input"]) if isinstance(e["input"], list) else "?"
             msg = f"expected exactly 6 entries (one per chain), got {n}"
