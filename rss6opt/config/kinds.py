@@ -1,3 +1,3 @@
 """Imports every problem-kind schema so that each registers itself in ``PROBLEM_KINDS``."""
 
-from . import workspace  # noqa: F401
+from . import theta0, workspace  # noqa: F401

@@ -1,0 +1,32 @@
+# Initial crank angles theta0 of the paper's robot (paper Section 4.1, Eq. 15-16, Figs. 12-14).
+#
+# Pose set: the boundary of the available workspace U at every orientation of the reachable
+# workspace U_R of problems/workspace_reachable.yaml (tilt <= 2 deg, yaw +-3 deg, 39 orientations;
+# CHOSEN HERE, the paper does not state its set), refined boundary points on a 2 mm grid. A crank
+# angle has no interior extremum over U (row i of J2 never vanishes), so the boundary holds the
+# extremes, as the paper's search trajectories on the surface of U_R.
+# Branch: the robot's working mode [+, -, +, -, +, -] (SPEC.md's default reading).
+# The paper's answer [-pi/3, -pi/3, pi, pi, pi/3, pi/3] is a grid answer with step pi/3: the
+# result reports that coarse grid too (paper.coarse_grid_theta0).
+# Robot: problems/robots/paper.yaml (Table 1 corrected, l_TB = 55, l_AT = 250 assumed).
+#
+# Run: python -m rss6opt solve problems/theta0.yaml   (writes results/theta0/)
+kind: theta0
+description: theta0 of the paper robot over U_R (2 deg tilt cone, +-3 deg yaw), lambda = 0.5
+robot: robots/paper.yaml
+pose_set:
+  workspace:
+    region: {center: home, x: [-80, 90], y: [-80, 80], z: [-48, 32]}
+    orientation_set:
+      tilt_cone:
+        max_tilt: {deg: 2}
+        yaw: [{deg: -3}, {deg: 3}]
+        grid: {tilt: 2, azimuth: 6, yaw: 3}
+    sampling:
+      grid: {step: 2.0}
+    evaluation: {backend: casadi_jit}
+  use: boundary
+lambda: 0.5
+grid_step: {deg: 0.5}
+refine: true
+branch_reading: working_mode
