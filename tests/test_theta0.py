@@ -211,6 +211,23 @@ def test_extremes_by_sorting_equal_brute_force():
         np.testing.assert_allclose(hi2, hi, atol=1e-12)
 
 
+def test_nearest_branch_interval_stabbing_equals_the_dense_choice():
+    rng = np.random.default_rng(4)
+    for k in range(200):
+        n = int(rng.integers(1, 80))
+        plus = rng.uniform(-7, 7, n)
+        minus = plus + rng.uniform(-3, 3, n) if k % 3 else rng.uniform(-4, 4, n)
+        if k % 4 == 0:  # stationary configurations (|c| = 1): both branches coincide
+            same = rng.random(n) < 0.5
+            minus[same] = plus[same]
+        G = int(rng.integers(1, 300))
+        th = rng.uniform(-np.pi, np.pi, G) if k % 2 else t0.theta0_grid(2 * np.pi / G)[0]
+        lo, hi = t0.extremes_nearest(plus, minus, th)
+        r = t0.relative_nearest(plus, minus, th)
+        np.testing.assert_allclose(lo, r.min(axis=1), atol=1e-9)
+        np.testing.assert_allclose(hi, r.max(axis=1), atol=1e-9)
+
+
 # ---------------------------------------------------------------------------- bad input
 DELETE = object()
 TRAJ = {"trajectories": [{"start": [0, 0, 219, 0, 0, 0], "end": [5, 0, 219, 0, 0, 0],

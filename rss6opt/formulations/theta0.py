@@ -10,7 +10,8 @@ Two readings of the branch (SPEC.md): the robot's working-mode branch at every p
 or at every pose whichever of the two IK branches is nearest θ0. Chains are independent.
 
 * :func:`grid_objective` — the paper's traversal of (−π, π] with step Δθ0 = 2π/n (it contains
-  π and not −π, so the 2π period is covered once);
+  π and not −π, so the 2π period is covered once); exact extremes from sorted angles (working
+  mode) or by interval stabbing (nearest branch, :func:`extremes_nearest`);
 * :func:`refine` — IPOPT on the epigraph form, branch and unwrapping fixed by the grid's best
   cell: ``min U − L + λ s`` s.t. ``U ≥ φ̃_k``, ``L ≤ φ̃_k``, ``s ≥ ±(U + L − 2θ0)``, θ0 in the cell.
   The result is re-evaluated with the exact objective and kept only if it is not worse.
@@ -69,12 +70,84 @@ def relative_nearest(phi_plus: np.ndarray, phi_minus: np.ndarray, theta0: np.nda
     return np.where(np.abs(rp) <= np.abs(rm), rp, rm)
 
 
+def _range_reduce(n: int, starts: np.ndarray, ends: np.ndarray, values: np.ndarray,
+                  op) -> np.ndarray:
+    """``out[g] = op`` over the values of the index intervals ``[start, end]`` covering g.
+
+    Offline range updates by a sparse table: each interval is two overlapping blocks of length
+    2^L, pushed down level by level (O(#intervals + n log n)). Uncovered entries are ±inf.
+    """
+    fill = -np.inf if op is np.maximum else np.inf
+    length = ends - starts + 1
+    levels = np.floor(np.log2(np.maximum(length, 1))).astype(np.int64)
+    top = int(levels.max()) if len(levels) else 0
+    table = np.full((top + 1, n), fill)
+    for L in range(top + 1):
+        sel = levels == L
+        if sel.any():
+            op.at(table[L], starts[sel], values[sel])
+            op.at(table[L], ends[sel] - (1 << L) + 1, values[sel])
+    for L in range(top, 0, -1):
+        half = 1 << (L - 1)
+        m = n - (1 << L) + 1
+        if m > 0:
+            table[L - 1, :m] = op(table[L - 1, :m], table[L, :m])
+            table[L - 1, half:half + m] = op(table[L - 1, half:half + m], table[L, :m])
+    return table[0]
+
+
+def extremes_nearest(phi_plus: np.ndarray, phi_minus: np.ndarray, theta0: np.ndarray
+                     ) -> tuple[np.ndarray, np.ndarray]:
+    """``(r_min, r_max)`` of the nearest-branch relative angles for many θ0, without the dense
+    ``(G, K)`` array.
+
+    A pose uses its ``+`` angle exactly for θ0 in the half circle of points nearer ``φ+`` than
+    ``φ−`` (length π), and its ``−`` angle on the other half. Inside a half circle that holds
+    its angle φ, ``wrap(φ − θ0) = φ̂ − θ0`` with φ̂ unwrapped into it, so the extremes are
+    ``max/min φ̂`` over the half circles covering θ0 (interval stabbing on the sorted θ0, the
+    circle unrolled twice), minus θ0.
+    """
+    order = np.argsort(theta0)
+    T = np.asarray(theta0, float)[order]
+    G = len(T)
+    T2 = np.r_[T, T + TWO_PI]
+    phi_plus = np.asarray(phi_plus, float)
+    phi_minus = np.asarray(phi_minus, float)
+    delta = wrap(phi_minus - phi_plus)
+    c_plus = phi_plus + delta / 2 - np.sign(delta) * (math.pi / 2)
+    starts, ends, vals = [], [], []
+    # Each half circle in two quarters: where φ+ = φ− (|c| = 1) the − half does not hold φ−
+    # and its antipode (the wrap's jump) is the half's midpoint, a quarter boundary.
+    for centre, phi in ((c_plus, phi_plus), (c_plus + math.pi, phi_minus)):
+        for q in (0.0, math.pi / 2):
+            s = wrap(centre - math.pi / 2 + q)
+            s = np.where(s <= -math.pi, s + TWO_PI, s)
+            i0 = np.searchsorted(T2, s, side="left")
+            i1 = np.searchsorted(T2, s + math.pi / 2, side="right") - 1
+            mid = s + math.pi / 4
+            phat = mid + wrap(phi - mid)
+            ok = i0 <= i1
+            starts.append(i0[ok])
+            ends.append(i1[ok])
+            vals.append(phat[ok])
+    starts, ends, vals = (np.concatenate(x) for x in (starts, ends, vals))
+    mx = _range_reduce(2 * G, starts, ends, vals, np.maximum) - T2
+    mn = _range_reduce(2 * G, starts, ends, vals, np.minimum) - T2
+    r_max = np.fmax(mx[:G], mx[G:])
+    r_min = np.fmin(mn[:G], mn[G:])
+    out_lo, out_hi = np.empty(G), np.empty(G)
+    out_lo[order], out_hi[order] = r_min, r_max
+    return out_lo, out_hi
+
+
 def extremes(angles, theta0, reading: str) -> tuple[np.ndarray, np.ndarray]:
     """``(r_min, r_max)`` per θ0 for one chain; ``angles`` is ``φ`` (working mode) or
     ``(φ+, φ−)`` (nearest)."""
     theta0 = np.atleast_1d(np.asarray(theta0, float))
     if reading == "working_mode":
         return extremes_working(angles, theta0)
+    if len(theta0) > NEAREST_BLOCK:
+        return extremes_nearest(angles[0], angles[1], theta0)
     lo = np.empty(len(theta0))
     hi = np.empty(len(theta0))
     for k in range(0, len(theta0), NEAREST_BLOCK):
