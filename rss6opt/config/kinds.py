@@ -3,3 +3,5 @@
 from . import direct_kinematics  # noqa: F401
 from . import max_range  # noqa: F401
 from . import sweep  # noqa: F401
+from . import workspace  # noqa: F401
+from . import theta0  # noqa: F401
