@@ -4,3 +4,5 @@
 from .reports import direct_kinematics  # noqa: F401
 from .reports import max_range  # noqa: F401
 from .reports import sweep  # noqa: F401
+from .reports import workspace  # noqa: F401
+from .reports import theta0  # noqa: F401
