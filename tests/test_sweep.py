@@ -195,3 +195,26 @@ def test_base_of_wrong_kind_is_refused(tmp_path, capsys):
     assert main(["solve", str(f)]) == 2
     assert "base[0]" in capsys.readouterr().err
     shutil.rmtree(tmp_path, ignore_errors=True)
+
+
+def test_shipped_crank_rod_sweep_golden():
+    """Range and workspace over crank x rod: all 12 verified, a Pareto front, and the short-rod
+    long-crank corner is bound by the parallel singularity (det J2), not the bifurcation."""
+    doc = json.loads((ROOT / "results" / "sweep_crank_rod" / "result.json").read_text())
+    rows = doc["points"]
+    assert len(rows) == 12 and all(r["max_range.verified"] for r in rows)
+    assert all(r["workspace.status"] == "solved" and not r["workspace.clipped"] for r in rows)
+    assert len(doc["pareto_front"]) >= 3
+    for f in ("range_heatmap.png", "pareto.png", "points.csv"):
+        assert (ROOT / "results" / "sweep_crank_rod" / f).exists()
+    built = sweep.build(load_problem(PROBLEMS / "sweep_crank_rod.yaml"))
+    task = next(t for t in built.tasks
+                if t["params"] == {"crank_length": 80.0, "rod_length": 220.0})
+    rec = sweep.run_point(task)
+    stored = next(r for r in rows if (r["crank_length"], r["rod_length"]) == (80, 220))
+    got = rec["figures"]
+    assert got["max_range.half_width_mean"] == pytest.approx(
+        stored["max_range.half_width_mean"], abs=1e-6)
+    assert got["workspace.volume"] == pytest.approx(stored["workspace.volume"], rel=1e-9)
+    assert got["max_range.min_det_margin"] == pytest.approx(1e-3, abs=2e-5)
+    assert got["max_range.min_j1_margin"] > 0.1

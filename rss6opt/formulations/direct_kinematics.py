@@ -367,7 +367,7 @@ class DKPathResult:
 
 
 def dk_path(robot: Robot, theta_from, theta_to, pose_from, max_step: float = 0.05,
-            min_step: float = 1e-4, tol: float = DK_TOL_MM, working_mode=None,
+            min_step: float = 1e-7, tol: float = DK_TOL_MM, working_mode=None,
             assembly_mode: int | None = None, record: bool = False,
             jump_ratio: float = 0.5) -> DKPathResult:
     """Follow the DK branch through ``pose_from`` from ``theta_from`` to ``theta_to``.
@@ -457,7 +457,7 @@ def dk_path(robot: Robot, theta_from, theta_to, pose_from, max_step: float = 0.0
 
 
 @register_dk_method("theta_space")
-def dk_theta_space(robot: Robot, theta, guess, max_step: float = 0.05, min_step: float = 1e-4,
+def dk_theta_space(robot: Robot, theta, guess, max_step: float = 0.05, min_step: float = 1e-7,
                    tol: float = DK_TOL_MM, mode="home") -> DKResult:
     """The paper's normal method from ``(IK(guess), guess)`` (see module docstring)."""
     t0 = time.perf_counter()

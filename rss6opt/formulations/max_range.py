@@ -451,6 +451,12 @@ def worst_case_search(spec: RangeSpec, box: Box, scan: int = 1024, starts: int =
         m_fail = np.minimum(stop.margins, -(1.0 - reached))
         points.append(WorstPoint(U[k], thetas[k], stop.pose, m_fail,
                                  int(np.argmin(m_fail)), False, "scan: path failed"))
+        # The stop point too: when a margin dips through zero inside the box and recovers
+        # before the target, the target can look fine to the NLP (on the sheet continued
+        # through the bifurcation); only the interior point pins the dip.
+        stop.kind = int(np.argmin(stop.margins))
+        stop.source = "scan: where the path stopped"
+        points.append(stop)
     ok = out["success"]
     m = _path_margins(robot, fn, out["pose"][ok], thetas[ok])
     U_ok, P_ok = U[ok], out["pose"][ok]

@@ -158,29 +158,17 @@ def figures(kind: str, result: Result) -> dict[str, Any]:
             "max_range.min_j1_margin": ver.get("min_j1_margin"),
             "max_range.min_det_margin": ver.get("min_det_margin"),
         })
-    elif kind == "workspace":
-        for key in ("volume", "volume_mm3", "volumes"):
-            if key in v:
-                out["workspace.volume"] = _first_volume(v[key])
-                break
+    elif kind == "workspace" and v.get("workspaces"):
+        # The first workspace of the file (its first orientation, or U_R): grid volume, with
+        # the Monte Carlo estimate when the file asks for one.
+        w = v["workspaces"][0]
+        vol = w.get("volume", {})
+        out["workspace.label"] = w.get("label")
+        out["workspace.volume"] = vol.get("grid", {}).get("volume_mm3")
+        if "monte_carlo" in vol:
+            out["workspace.volume_mc"] = vol["monte_carlo"].get("volume_mm3")
+        out["workspace.clipped"] = bool(w.get("clipped_faces"))
     return out
-
-
-def _first_volume(value) -> float | None:
-    """A single workspace volume (mm³) from the workspace result's volume entry."""
-    if isinstance(value, (int, float)):
-        return float(value)
-    if isinstance(value, dict):
-        for k in ("monte_carlo", "mc", "grid", "value", "volume", "mm3"):
-            if k in value:
-                return _first_volume(value[k])
-        for item in value.values():
-            got = _first_volume(item)
-            if got is not None:
-                return got
-    if isinstance(value, list) and value:
-        return _first_volume(value[0])
-    return None
 
 
 def run_point(task: dict) -> dict:
