@@ -133,17 +133,43 @@ def _expected_mode(robot: Robot, mode) -> tuple[np.ndarray, int] | None:
         ) from None
 
 
+_CHECK_CACHE: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def _check_fn(kin: Kinematics) -> ca.Function:
+    """``dk_check(pose, theta) -> residual, j1_scaled, det_j2_scaled`` in one call.
+
+    ``residual`` is ``max_i |‖A_i − T_i‖ − l_AT,i|`` (mm).
+    """
+    if kin not in _CHECK_CACHE:
+        pose, theta = ca.SX.sym("pose", 6), ca.SX.sym("theta", 6)
+        res, _ = kin.closure(pose, theta)
+        _, j1s = kin.j1(pose, theta)
+        _, det = kin.det_j2(pose, theta)
+        _CHECK_CACHE[kin] = ca.Function(
+            "dk_check", [pose, theta], [ca.mmax(ca.fabs(res)), j1s, det], ["pose", "theta"],
+            ["residual", "j1_scaled", "det_j2_scaled"])
+    return _CHECK_CACHE[kin]
+
+
 def _finish(robot: Robot, theta, pose, converged: bool, reason_fail: str, iterations: int,
             t0: float, method: str, mode, status_fail: Status = Status.FAILED,
-            tol: float = DK_TOL_MM) -> DKResult:
-    """Closure, mode and status bookkeeping shared by every variant."""
+            tol: float = DK_TOL_MM, checked=None) -> DKResult:
+    """Closure, mode and status bookkeeping shared by every variant.
+
+    ``checked`` is ``dk_check``'s output at ``pose`` when the solver already computed it.
+    """
     pose = np.asarray(pose, float).ravel()
     elapsed = time.perf_counter() - t0
     if not np.all(np.isfinite(pose)):
         return DKResult(pose, Status.NUMERICAL_ERROR, "non-finite pose", iterations, np.inf,
                         elapsed, method)
-    residual = float(np.max(np.abs(robot.closure(pose, theta))))
-    wm, am, j1s, det = mode_of(robot, pose, theta)
+    if checked is None:
+        checked = _check_fn(robot.kinematics)(pose, theta)
+    residual = float(checked[0])
+    j1s = np.array(checked[1]).ravel()
+    det = float(checked[2])
+    wm, am = np.where(j1s >= 0, 1, -1), (1 if det > 0 else -1)
     res = DKResult(pose, Status.SOLVED, "converged", iterations, residual, elapsed, method,
                    wm, am, det, j1s)
     if not converged or residual > 10 * tol:
@@ -183,12 +209,26 @@ def dk_quasi_gough_newton(robot: Robot, theta, guess, max_iter: int = 20,
                           tol: float = DK_TOL_MM, mode="home") -> DKResult:
     """Newton DK on the quasi-Gough residual (see module docstring)."""
     t0 = time.perf_counter()
-    fn = robot.kinematics.dk_newton if (max_iter, tol) == (20, DK_TOL_MM) else _newton_fn(
-        robot.kinematics, max_iter, tol)
-    pose, iters, res, ok = fn(theta, guess)
+    pose, iters, ok, *checked = _newton_checked_fn(robot.kinematics, max_iter, tol)(theta, guess)
     return _finish(robot, theta, np.array(pose).ravel(), bool(ok),
                    f"Newton did not converge in {max_iter} iterations", int(iters), t0,
-                   "quasi_gough_newton", mode, Status.MAX_ITERATIONS, tol)
+                   "quasi_gough_newton", mode, Status.MAX_ITERATIONS, tol, checked)
+
+
+def _newton_checked_fn(kin: Kinematics, max_iter: int, tol: float) -> ca.Function:
+    """Newton DK and :func:`_check_fn` at its answer as one Function (one call from Python)."""
+    cache = _NEWTON_CACHE.setdefault(kin, {})
+    key = ("checked", int(max_iter), float(tol))
+    if key not in cache:
+        newton = kin.dk_newton if (max_iter, tol) == (20, DK_TOL_MM) else _newton_fn(
+            kin, max_iter, tol)
+        th, guess = ca.SX.sym("theta", 6), ca.SX.sym("pose_guess", 6)
+        pose, iters, _, ok = newton(th, guess)
+        cache[key] = ca.Function(
+            "dk_newton_checked", [th, guess], [pose, iters, ok, *_check_fn(kin)(pose, th)],
+            ["theta", "pose_guess"],
+            ["pose", "iterations", "success", "residual", "j1_scaled", "det_j2_scaled"])
+    return cache[key]
 
 
 # ---------------------------------------------------------------------------- IPOPT
