@@ -313,12 +313,17 @@ def bench_range(robot, size: dict, log=print) -> dict:
         U = mr.unit_samples(False, False, n, 0)
         t0 = time.perf_counter()
         sol = mr.solve_sampled(spec, U)
+        iters = int(sol.nlp["iterations"])
         seconds[str(n)] = {"seconds": time.perf_counter() - t0,
                            "status": getattr(sol.status, "value", str(sol.status)),
-                           "objective": sol.objective}
+                           "objective": sol.objective, "ipopt_iterations": iters,
+                           "ipopt_seconds": sol.timings["solve"],
+                           "seconds_per_iteration": sol.timings["solve"] / max(iters, 1)}
     ns = np.array([int(k) for k in seconds])
     ts = np.array([v["seconds"] for v in seconds.values()])
+    tpi = np.array([v["seconds_per_iteration"] for v in seconds.values()])
     exponent = float(np.polyfit(np.log(ns), np.log(ts), 1)[0]) if len(ns) > 1 else None
+    exponent_it = float(np.polyfit(np.log(ns), np.log(tpi), 1)[0]) if len(ns) > 1 else None
     return {
         "verify": {"what": f"whole-box verification of the common box r = {VERIFY_BOX_RANGE} "
                    "rad (corners + Sobol, DK continuation from home, no refinement NLPs)",
@@ -327,7 +332,8 @@ def bench_range(robot, size: dict, log=print) -> dict:
         "max_range": {"what": "one sampled_nlp solve (IPOPT) with n Sobol samples",
                       "seconds_by_samples": {k: v["seconds"] for k, v in seconds.items()},
                       "linear_from_smallest": {str(n): float(ts[0] * n / ns[0]) for n in ns},
-                      "growth_exponent": exponent, "runs": seconds},
+                      "growth_exponent": exponent,
+                      "growth_exponent_per_iteration": exponent_it, "runs": seconds},
     }
 
 
@@ -405,12 +411,16 @@ def _range_markdown(doc: dict) -> str:
     vrows = [{"backend": k, "samples/s": v, "vs sx": v / base, "samples": ver["runs"][k]["samples"],
               "verified": ver["runs"][k]["verified"]} for k, v in ver["samples_per_s"].items()]
     mrows = [{"samples": k, "seconds": v, "linear from 64": mxr["linear_from_smallest"][k],
+              "IPOPT iterations": mxr["runs"][k].get("ipopt_iterations"),
+              "s per iteration": mxr["runs"][k].get("seconds_per_iteration"),
               "status": mxr["runs"][k]["status"]} for k, v in mxr["seconds_by_samples"].items()]
     exp = mxr["growth_exponent"]
+    exp_it = mxr.get("growth_exponent_per_iteration")
     return (
         f"\n## `verify.samples_per_s` — {ver['what']}\n\n" + markdown_table(vrows) +
         f"\n## `max_range.seconds_by_samples` — {mxr['what']}\n\n" + markdown_table(mrows) +
-        (f"\nGrowth exponent (log-log slope): {exp:.2f} (1 = linear).\n" if exp else "")
+        (f"\nGrowth exponent (log-log slope): {exp:.2f} for the whole solve, "
+         f"{exp_it:.2f} per IPOPT iteration (1 = linear).\n" if exp and exp_it else "")
     )
 
 

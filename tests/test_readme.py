@@ -34,3 +34,18 @@ def test_readme_python_api_example_runs():
         exec(compile(block, "README.md", "exec"), {})
     finally:
         os.chdir(cwd)
+
+
+def test_readme_benchmark_tables_match_the_committed_run():
+    """Every table of results/benchmarks/latest.md that the README shows is copied verbatim."""
+    latest = (ROOT / "results" / "benchmarks" / "latest.md").read_text()
+    readme = (ROOT / "README.md").read_text()
+    sections = re.split(r"(?m)^## ", latest)
+    shown = 0
+    for title in ("`ik_batch.poses_per_s`", "`dk.us_per_solve`", "`verify.samples_per_s`",
+                  "`max_range.seconds_by_samples`", "Targets"):
+        sec = next(s for s in sections if s.startswith(title))
+        table = "\n".join(line for line in sec.splitlines() if line.startswith("|"))
+        assert table in readme, f"README benchmark table {title} is stale; copy it from latest.md"
+        shown += 1
+    assert shown == 5
