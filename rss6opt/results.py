@@ -175,10 +175,13 @@ def result_document(kind: str, problem: Any, result: Result, extra: dict | None 
 
 
 def write_result(out_dir: str | Path, kind: str, problem: Any, result: Result,
-                 extra: dict | None = None) -> Path:
-    """Write ``out_dir/result.json`` atomically and return its path."""
-    return write_json_atomic(Path(out_dir) / "result.json",
-                             result_document(kind, problem, result, extra))
+                 extra: dict | None = None, name: str = "result.json") -> Path:
+    """Write ``out_dir/result.json`` (or ``name``) atomically and return its path.
+
+    Comparisons (``rss6opt compare``) write ``comparison.json`` so that a ``solve`` of the same
+    file and its comparison never overwrite each other.
+    """
+    return write_json_atomic(Path(out_dir) / name, result_document(kind, problem, result, extra))
 
 
 def rows_from_columns(columns: dict[str, Iterable]) -> list[dict]:

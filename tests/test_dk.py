@@ -208,11 +208,11 @@ def test_compare_dk_golden(tmp_path):
     md = (tmp_path / "out" / "comparison.md").read_text()
     for m in DK_METHOD_NAMES:
         assert m in md
-    rows = json.loads((tmp_path / "out" / "result.json").read_text())["rows"]
+    rows = json.loads((tmp_path / "out" / "comparison.json").read_text())["rows"]
     assert all(r["false_success"] == 0 for r in rows)
     assert (tmp_path / "out" / "comparison.png").stat().st_size > 1000
     # The committed full comparison: no false success; every method's row present.
-    golden = json.loads((ROOT / "results" / "compare_dk" / "result.json").read_text())
+    golden = json.loads((ROOT / "results" / "compare_dk" / "comparison.json").read_text())
     assert {r["method"] for r in golden["rows"]} == set(DK_METHOD_NAMES)
     assert all(r["false_success"] == 0 for r in golden["rows"])
     newton = next(r for r in golden["rows"] if r["method"] == "quasi_gough_newton")

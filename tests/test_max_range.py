@@ -67,7 +67,7 @@ def test_three_formulations_agree_and_verify(tmp_path):
     r = [row["theta_max_mean"] for row in rows]
     assert max(r) - min(r) < 0.005
     # The committed full comparison says the same.
-    golden = json.loads((ROOT / "results" / "compare_max_range" / "result.json").read_text())
+    golden = json.loads((ROOT / "results" / "compare_max_range" / "comparison.json").read_text())
     assert all(row["verified"] for row in golden["rows"])
     assert golden["half_width_spread"] < 0.005
     np.testing.assert_allclose([row["theta_max_mean"] for row in golden["rows"]], r, atol=1e-4)

@@ -49,3 +49,9 @@ def test_readme_benchmark_tables_match_the_committed_run():
         assert table in readme, f"README benchmark table {title} is stale; copy it from latest.md"
         shown += 1
     assert shown == 5
+
+
+def test_readme_range_comparison_matches_the_committed_one():
+    md = (ROOT / "results" / "compare_max_range" / "comparison.md").read_text()
+    table = "\n".join(line for line in md.splitlines() if line.startswith("|"))
+    assert table in (ROOT / "README.md").read_text()

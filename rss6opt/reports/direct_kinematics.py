@@ -22,7 +22,8 @@ def report_solve(result: Result, problem: dk_problem.DKProblem, out_dir: Path) -
 
 def report_compare(result: Result, problem: dk_problem.DKProblem, out_dir: Path) -> list[Path]:
     out_dir = Path(out_dir)
-    files = [write_result(out_dir, "direct_kinematics.compare", problem.config, result)]
+    files = [write_result(out_dir, "direct_kinematics.compare", problem.config, result,
+                          name="comparison.json")]
     rows = result.values["rows"]
     files.append(write_csv_atomic(out_dir / "comparison.csv", rows, COMPARE_COLUMNS))
     by_d = result.values["by_distance"]

@@ -45,7 +45,8 @@ def report_solve(result: Result, problem: range_problem.RangeProblem, out_dir: P
 def report_compare(result: Result, problem: range_problem.RangeProblem, out_dir: Path
                    ) -> list[Path]:
     out_dir = Path(out_dir)
-    files = [write_result(out_dir, "max_range.compare", problem.config, result)]
+    files = [write_result(out_dir, "max_range.compare", problem.config, result,
+                          name="comparison.json")]
     rows = result.values["rows"]
     files.append(write_csv_atomic(out_dir / "comparison.csv", rows, COLUMNS))
     spec = problem.spec
