@@ -100,6 +100,12 @@ def cmd_solve(args, comparison: bool = False) -> int:
     from .pipeline import run
 
     problem = load_problem(args.file)
+    if getattr(args, "scheduler", None):
+        if problem.kind != "sweep":
+            raise InputError(f"{args.file}: --scheduler: only sweep problems run on a Dask "
+                             f"cluster; this file is kind {problem.kind}")
+        problem.cluster.scheduler = args.scheduler
+        problem.cluster.executor = "dask"
     progress = sys.stderr.isatty() and not args.quiet
     result, files = run(problem, args.output, progress=progress, comparison=comparison)
     if not args.quiet:
@@ -176,6 +182,10 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("-o", "--output", metavar="DIR", help="output directory "
                        "(default: the file's output_dir, else results/<name>)")
         p.add_argument("-q", "--quiet", action="store_true", help="no progress, no file list")
+        if name == "solve":
+            p.add_argument("--scheduler", metavar="ADDRESS",
+                           help="sweeps: run the points on this Dask scheduler "
+                           "(tcp://host:8786) instead of a LocalCluster")
         p.set_defaults(func=lambda a, c=comparison: cmd_solve(a, comparison=c))
 
     p = sub.add_parser("codegen", help="write C code of a robot's kinematics (and compile it)")

@@ -55,3 +55,16 @@ def test_solve_rejects_robot_file(capsys):
     rc = main(["solve", str(PROBLEMS / "robots" / "paper.yaml")])
     assert rc == 2
     assert "kind" in capsys.readouterr().err
+
+
+def test_console_script_equals_module():
+    from pathlib import Path
+
+    script = Path(sys.executable).parent / "rss6opt"
+    assert script.exists(), "the rss6opt console script is not installed beside python"
+    a = subprocess.run([str(script), "validate", "problems/robots/paper.yaml"], cwd=ROOT,
+                       capture_output=True, text=True, timeout=120)
+    b = subprocess.run([sys.executable, "-m", "rss6opt", "validate",
+                        "problems/robots/paper.yaml"], cwd=ROOT, capture_output=True, text=True,
+                       timeout=120)
+    assert a.returncode == b.returncode == 0 and a.stdout == b.stdout

@@ -218,3 +218,24 @@ def test_shipped_crank_rod_sweep_golden():
     assert got["workspace.volume"] == pytest.approx(stored["workspace.volume"], rel=1e-9)
     assert got["max_range.min_det_margin"] == pytest.approx(1e-3, abs=2e-5)
     assert got["max_range.min_j1_margin"] > 0.1
+
+
+def test_scheduler_option_runs_on_an_existing_cluster(tmp_path, capsys):
+    """`solve --scheduler ADDRESS` sends the points to a running scheduler (here one started
+    by the test, as a user's cluster would be)."""
+    from distributed import LocalCluster
+
+    f = tmp_path / "sweep.yaml"
+    f.write_text(SMALL.read_text().replace("sweep_base.yaml", str(FIXTURES / "sweep_base.yaml"))
+                 .replace("values: [50, 55, 60, 65]", "values: [50, 60]"))
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
+                      dashboard_address=None) as cluster:
+        rc = main(["solve", str(f), "-o", str(tmp_path / "out"), "-q",
+                   "--scheduler", cluster.scheduler_address])
+    assert rc == 0, capsys.readouterr().err
+    doc = json.loads((tmp_path / "out" / "result.json").read_text())
+    assert doc["solved_now"] == 2
+    assert doc["problem"]["cluster"]["scheduler"] == cluster.scheduler_address
+    # Only sweeps take a scheduler.
+    assert main(["solve", str(PROBLEMS / "dk.yaml"), "--scheduler", "tcp://x:1"]) == 2
+    assert "--scheduler" in capsys.readouterr().err
