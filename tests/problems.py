@@ -164,3 +164,22 @@ def workspace_data(step: float = 2.0, orientations=None, orientation_set=None, m
     if constraints:
         data["constraints"] = constraints
     return data
+
+
+# ---------------------------------------------------------------------------- bad input
+def input_error_line(capsys, argv: list[str], file, allow_warnings: bool = False) -> str:
+    """Run the CLI with ``argv`` and return its error line, asserting the bad-input contract:
+    exit code 2, no traceback, exactly one line (besides ``warning:`` lines when
+    ``allow_warnings``), and that line names ``file``."""
+    from rss6opt.cli import main
+
+    rc = main(argv)
+    err = capsys.readouterr().err.strip()
+    assert rc == 2, err
+    assert "Traceback" not in err, err
+    lines = err.splitlines()
+    if allow_warnings:
+        lines = [line for line in lines if not line.startswith("warning:")]
+    assert len(lines) == 1, err
+    assert str(file) in lines[0], lines[0]
+    return lines[0]

@@ -14,7 +14,7 @@ from rss6opt.cli import main
 from rss6opt.config import GeometryWarning, load_robot_config, schema_text
 from rss6opt.errors import ProblemFileError
 
-from .problems import FIXTURES, PAPER_YAML, PROBLEMS
+from .problems import FIXTURES, PAPER_YAML, PROBLEMS, input_error_line
 
 
 def paper_data() -> dict:
@@ -85,14 +85,9 @@ def test_malformed_robot_file(case, tmp_path, capsys):
     data = _set(paper_data(), path, value if value is DELETE else copy.deepcopy(value))
     f = tmp_path / "bad.yaml"
     f.write_text(yaml.safe_dump(data, sort_keys=False))
-    rc = main(["validate", str(f)])
-    err = capsys.readouterr().err.strip()
-    assert rc == 2
-    assert "Traceback" not in err
-    lines = [line for line in err.splitlines() if not line.startswith("warning:")]
-    assert len(lines) == 1, err
-    assert lines[0].startswith(f"{f}: {field}"), lines[0]
-    assert fragment in lines[0], lines[0]
+    line = input_error_line(capsys, ["validate", str(f)], f, allow_warnings=True)
+    assert line.startswith(f"{f}: {field}"), line
+    assert fragment in line, line
 
 
 @pytest.mark.parametrize(

@@ -18,7 +18,14 @@ from rss6opt.formulations.direct_kinematics import (
 from rss6opt.robot import DK_METHODS
 from rss6opt.solve import Status
 
-from .problems import PROBLEMS, ROOT, closing_robot, paper_poses_in_theta_box, paper_robot
+from .problems import (
+    PROBLEMS,
+    ROOT,
+    closing_robot,
+    input_error_line,
+    paper_poses_in_theta_box,
+    paper_robot,
+)
 
 POS_TOL_MM, ANG_TOL_RAD = 1e-8, 1e-10
 
@@ -243,9 +250,6 @@ def test_bad_dk_problem_files(case, tmp_path, capsys):
             data[k] = v
     f = tmp_path / "bad.yaml"
     f.write_text(yaml.safe_dump(data))
-    rc = main(["solve", str(f), "-o", str(tmp_path / "out")])
-    err = capsys.readouterr().err.strip()
-    assert rc == 2, err
-    assert "Traceback" not in err and len(err.splitlines()) == 1, err
-    assert str(f) in err and fragment in err, err
+    line = input_error_line(capsys, ["solve", str(f), "-o", str(tmp_path / "out")], f)
+    assert fragment in line, line
     assert not (tmp_path / "out" / "result.json").exists()

@@ -15,7 +15,7 @@ from rss6opt.formulations import range_problem
 from rss6opt.formulations.direct_kinematics import dk_paths
 
 from . import numpy_kinematics as npk
-from .problems import PROBLEMS, ROOT, paper_robot
+from .problems import PROBLEMS, ROOT, input_error_line, paper_robot
 
 PAPER_YAML = str(PROBLEMS / "robots" / "paper.yaml")
 
@@ -169,9 +169,6 @@ BAD = [
 def test_bad_max_range_files(case, tmp_path, capsys):
     _, change, fragment = case
     f = _problem_file(tmp_path, "max_range.yaml", **change)
-    rc = main(["solve", f, "-o", str(tmp_path / "out")])
-    err = capsys.readouterr().err.strip()
-    assert rc == 2, err
-    assert "Traceback" not in err and len(err.splitlines()) == 1, err
-    assert f in err and fragment in err, err
+    line = input_error_line(capsys, ["solve", f, "-o", str(tmp_path / "out")], f)
+    assert fragment in line, line
     assert not (tmp_path / "out").exists()

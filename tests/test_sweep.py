@@ -17,7 +17,7 @@ from rss6opt.config import load_problem
 from rss6opt.formulations import sweep
 from rss6opt.geometry import Geometry, find_symmetries
 
-from .problems import FIXTURES, PROBLEMS, ROOT, paper_robot
+from .problems import FIXTURES, PROBLEMS, ROOT, input_error_line, paper_robot
 
 SMALL = FIXTURES / "sweep_small.yaml"
 
@@ -181,11 +181,8 @@ def test_bad_sweep_files(case, tmp_path, capsys):
     _, body, fragment = case
     f = tmp_path / "bad.yaml"
     f.write_text(f"kind: sweep\nbase: {FIXTURES / 'sweep_base.yaml'}\n" + body)
-    rc = main(["solve", str(f), "-o", str(tmp_path / "out")])
-    err = capsys.readouterr().err.strip()
-    assert rc == 2, err
-    assert "Traceback" not in err and len(err.splitlines()) == 1, err
-    assert str(f) in err and fragment in err, err
+    line = input_error_line(capsys, ["solve", str(f), "-o", str(tmp_path / "out")], f)
+    assert fragment in line, line
 
 
 def test_base_of_wrong_kind_is_refused(tmp_path, capsys):

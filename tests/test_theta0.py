@@ -19,7 +19,7 @@ from rss6opt.geometry import find_symmetries
 from rss6opt.reports import theta0 as tj
 
 from . import numpy_kinematics as npk
-from .problems import PROBLEMS, ROOT, robot_dict, write_problem
+from .problems import PROBLEMS, ROOT, input_error_line, robot_dict, write_problem
 
 PAPER = np.array([-np.pi / 3, -np.pi / 3, np.pi, np.pi, np.pi / 3, np.pi / 3])
 
@@ -265,11 +265,9 @@ def test_bad_theta0_input_exits_2_naming_the_field(case, tmp_path, capsys):
         data[key] = copy.deepcopy(value)
     f = tmp_path / "bad.yaml"
     f.write_text(yaml.safe_dump(data, sort_keys=False))
-    assert main(["validate", str(f)]) == 2
-    err = capsys.readouterr().err.strip()
-    assert "Traceback" not in err and len(err.splitlines()) == 1, err
-    assert err.startswith(f"{f}: {field}"), err
-    assert fragment in err, err
+    line = input_error_line(capsys, ["validate", str(f)], f)
+    assert line.startswith(f"{f}: {field}"), line
+    assert fragment in line, line
 
 
 # ---------------------------------------------------------------------------- golden result

@@ -19,7 +19,15 @@ from rss6opt.geometry import find_symmetries
 from rss6opt.reports import workspace as wj
 
 from . import numpy_kinematics as npk
-from .problems import PAPER_WORKING_MODE, PROBLEMS, ROOT, paper_robot, workspace_data, write_problem
+from .problems import (
+    PAPER_WORKING_MODE,
+    PROBLEMS,
+    ROOT,
+    input_error_line,
+    paper_robot,
+    workspace_data,
+    write_problem,
+)
 
 
 def _built(tmp_path, data, name="ws"):
@@ -359,11 +367,9 @@ def test_bad_workspace_input_exits_2_naming_the_field(case, tmp_path, capsys):
     f = tmp_path / "bad.yaml"
     data["robot"] = str(PROBLEMS / "robots" / "paper.yaml")
     f.write_text(yaml.safe_dump(data, sort_keys=False))
-    assert main(["validate", str(f)]) == 2
-    err = capsys.readouterr().err.strip()
-    assert "Traceback" not in err and len(err.splitlines()) == 1, err
-    assert err.startswith(f"{f}: {field}"), err
-    assert fragment in err, err
+    line = input_error_line(capsys, ["validate", str(f)], f)
+    assert line.startswith(f"{f}: {field}"), line
+    assert fragment in line, line
 
 
 def test_orientation_set_needs_one_sampling(tmp_path, capsys):
