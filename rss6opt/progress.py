@@ -8,7 +8,11 @@ from collections.abc import Iterable
 
 def progress(iterable: Iterable | None = None, *, total: int | None = None, desc: str = "",
              enabled: bool | None = None, unit: str = "it"):
-    """``tqdm`` when ``enabled`` (default: stderr is a terminal), else a silent stand-in."""
+    """``tqdm`` when ``enabled``, else silent; ``None`` means "when stderr is a terminal".
+
+    The CLI decides (a terminal and no ``--quiet``) and passes a bool down, so ``-q`` always
+    silences the bars.
+    """
     from tqdm.auto import tqdm
 
     if enabled is None:

@@ -138,7 +138,7 @@ def solve_all(problem: DKProblem, method: str, options: dict,
     """DK of every θ of the problem with one method, from the problem's start pose."""
     fn = DK_METHODS[method]
     out = []
-    bar = progress_bar(total=len(problem.thetas), desc=method, enabled=progress or None)
+    bar = progress_bar(total=len(problem.thetas), desc=method, enabled=progress)
     for theta in problem.thetas:
         out.append(fn(problem.robot, theta, problem.guess, **options))
         bar.update(1)

@@ -488,7 +488,7 @@ def solve_exchange(spec: RangeSpec, U: np.ndarray, max_rounds: int = 8, scan: in
     sol = solve_sampled(spec, U)
     inner = WorstCaseNLP(spec.robot)
     history = []
-    bar = progress_bar(total=max_rounds, desc="exchange", enabled=progress or None)
+    bar = progress_bar(total=max_rounds, desc="exchange", enabled=progress)
     req = spec.required
     U_cur, poses = sol.samples, sol.sample_poses
     converged = False
@@ -567,7 +567,7 @@ def solve_bisection(spec: RangeSpec, U: np.ndarray, tolerance: float = 1e-4,
     lo_r, hi_r = 0.0, float(min(-spec.lower, spec.upper))
     history = []
     n_checks = int(np.ceil(np.log2(hi_r / tolerance))) + 1
-    bar = progress_bar(total=n_checks, desc="bisection", enabled=progress or None)
+    bar = progress_bar(total=n_checks, desc="bisection", enabled=progress)
     if box_is_proper(spec, Box.symmetric(hi_r), U):
         lo_r = hi_r
         history.append({"r": hi_r, "proper": True})
@@ -601,7 +601,7 @@ def verify(spec: RangeSpec, box: Box, sobol: int = 10000, seed: int = 20260,
     U = unit_samples(True, False, sobol, seed)
     thetas = box.theta(U)
     n_steps = max(1, int(np.ceil(np.max(np.abs(thetas), initial=0.0) / max_step)))
-    bar = progress_bar(total=n_steps, desc="verify", enabled=progress or None)
+    bar = progress_bar(total=n_steps, desc="verify", enabled=progress)
     out = dk_paths(robot, thetas, robot.home.pose, max_step=max_step, progress=bar,
                    evaluation=spec.evaluation)
     bar.close()

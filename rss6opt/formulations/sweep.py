@@ -290,7 +290,7 @@ def execute(built: SweepBuilt, store: PointStore, progress: bool = False,
     """
     done = store.load()
     todo = [t for t in built.tasks if t["key"] not in done]
-    bar = progress_bar(total=len(built.tasks), desc="sweep", enabled=progress or None,
+    bar = progress_bar(total=len(built.tasks), desc="sweep", enabled=progress,
                        unit="point")
     bar.update(len(built.tasks) - len(todo))
     cfg = built.config.cluster
