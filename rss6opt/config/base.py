@@ -193,6 +193,17 @@ PoseOrHome = Annotated[
 """``'home'`` or a pose."""
 
 
+def positive_entries(what: str):
+    """A field validator refusing any entry ``<= 0``: "expected {what}, got [...]"."""
+
+    def check(value):
+        if any(x <= 0 for x in value):
+            raise ValueError(f"expected {what}, got {list(value)}")
+        return value
+
+    return check
+
+
 def warn(path: str, message: str) -> None:
     """Emit a :class:`GeometryWarning` naming the field path."""
     warnings.warn(f"{path}: {message}", GeometryWarning, stacklevel=2)

@@ -11,7 +11,7 @@ from typing import Any, Literal
 from pydantic import Field, field_validator, model_validator
 
 from . import ProblemBase, register_kind
-from .base import Angle, Angles6, PoseOrHome, StrictModel
+from .base import Angle, Angles6, PoseOrHome, StrictModel, positive_entries
 from .evaluation import EvaluationConfig
 
 DK_METHODS = ("quasi_gough_newton", "quasi_gough_ipopt", "theta_space", "scipy_least_squares")
@@ -25,12 +25,8 @@ class PoseBox(StrictModel):
     position: tuple[float, float, float] = (30.0, 30.0, 25.0)
     orientation: tuple[Angle, Angle, Angle] = (0.15, 0.15, 0.2)
 
-    @field_validator("position", "orientation")
-    @classmethod
-    def _positive(cls, v):
-        if any(x <= 0 for x in v):
-            raise ValueError(f"expected three positive half-widths, got {list(v)}")
-        return v
+    _positive = field_validator("position", "orientation")(
+        positive_entries("three positive half-widths"))
 
 
 class PoseSampling(StrictModel):
@@ -47,12 +43,7 @@ class PoseSampling(StrictModel):
     theta_limit: Angle | None = Field(default=None, description="keep |theta_i| <= this (rad)")
     seed: int = 0
 
-    @field_validator("distances")
-    @classmethod
-    def _positive_distances(cls, v):
-        if any(d <= 0 for d in v):
-            raise ValueError(f"expected positive distances, got {v}")
-        return v
+    _positive = field_validator("distances")(positive_entries("positive distances"))
 
 
 class DirectKinematicsProblem(ProblemBase):

@@ -13,7 +13,7 @@ from typing import Literal
 from pydantic import Field, field_validator, model_validator
 
 from . import ProblemBase, register_kind
-from .base import Angle, StrictModel
+from .base import Angle, StrictModel, positive_entries
 from .evaluation import EvaluationConfig
 
 FORMULATIONS = ("sampled_nlp", "exchange", "bisection")
@@ -106,12 +106,7 @@ class MaxRangeProblem(ProblemBase):
         default_factory=EvaluationConfig,
         description="backend of the batch DK continuation in the scans and the verification")
 
-    @field_validator("weights")
-    @classmethod
-    def _positive_weights(cls, v):
-        if any(w <= 0 for w in v):
-            raise ValueError(f"expected six positive weights lambda_i, got {v}")
-        return v
+    _positive = field_validator("weights")(positive_entries("six positive weights lambda_i"))
 
     @model_validator(mode="after")
     def _consistent(self):
