@@ -14,7 +14,7 @@ import os
 import platform
 import sys
 import tempfile
-from collections.abc import Iterable, Sequence
+from collections.abc import Sequence
 from datetime import datetime, timezone
 from enum import Enum
 from pathlib import Path
@@ -182,9 +182,3 @@ def write_result(out_dir: str | Path, kind: str, problem: Any, result: Result,
     file and its comparison never overwrite each other.
     """
     return write_json_atomic(Path(out_dir) / name, result_document(kind, problem, result, extra))
-
-
-def rows_from_columns(columns: dict[str, Iterable]) -> list[dict]:
-    """``{"a": [1, 2], "b": [3, 4]}`` -> ``[{"a": 1, "b": 3}, {"a": 2, "b": 4}]``."""
-    keys = list(columns)
-    return [dict(zip(keys, vals, strict=True)) for vals in zip(*columns.values(), strict=True)]

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .config import RobotConfig, load_robot_config
+from .config import RobotConfig, load_file, load_robot_config
 from .errors import InputError, SolverFailed, UnreachablePoseError
 from .geometry import Geometry
 from .kinematics import Kinematics
@@ -247,8 +247,6 @@ class Robot:
 
 def load_robot(path: str | Path) -> Robot:
     """Read a robot file (or the robot of a problem file) and build the :class:`Robot`."""
-    from .config import load_file
-
     cfg = load_file(path)
     if not isinstance(cfg, RobotConfig):
         cfg = cfg.robot

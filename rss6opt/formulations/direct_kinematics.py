@@ -38,7 +38,6 @@ from __future__ import annotations
 import time
 import weakref
 from dataclasses import dataclass, field
-from typing import Any
 
 import casadi as ca
 import numpy as np
@@ -110,12 +109,16 @@ class DKResult:
         }
 
 
+def _signs(j1s: np.ndarray, det: float) -> tuple[np.ndarray, int]:
+    """Working mode ``sign(J1)`` and assembly mode ``sign(det J2)``."""
+    return np.where(j1s >= 0, 1, -1), (1 if det > 0 else -1)
+
+
 def mode_of(robot: Robot, pose, theta) -> tuple[np.ndarray, int, np.ndarray, float]:
     """``(sign J1, sign det J2, j1_scaled, det_j2_scaled)`` at ``(pose, theta)``."""
-    kin = robot.kinematics
-    j1s = np.array(kin.j1(pose, theta)[1]).ravel()
-    det = float(kin.det_j2(pose, theta)[1])
-    return np.where(j1s >= 0, 1, -1), (1 if det > 0 else -1), j1s, det
+    _, j1s, det = _check_fn(robot.kinematics)(pose, theta)
+    j1s, det = np.array(j1s).ravel(), float(det)
+    return (*_signs(j1s, det), j1s, det)
 
 
 def _expected_mode(robot: Robot, mode) -> tuple[np.ndarray, int] | None:
@@ -169,7 +172,7 @@ def _finish(robot: Robot, theta, pose, converged: bool, reason_fail: str, iterat
     residual = float(checked[0])
     j1s = np.array(checked[1]).ravel()
     det = float(checked[2])
-    wm, am = np.where(j1s >= 0, 1, -1), (1 if det > 0 else -1)
+    wm, am = _signs(j1s, det)
     res = DKResult(pose, Status.SOLVED, "converged", iterations, residual, elapsed, method,
                    wm, am, det, j1s)
     if not converged or residual > 10 * tol:
@@ -733,13 +736,3 @@ def enumerate_dk(robot: Robot, theta, n_starts: int = 4096, position_box=None,
     order = np.lexsort((-np.abs(dets), ~home_like)) if len(sols) else np.zeros(0, int)
     return DKEnumeration(theta, sols[order], wms[order], ams[order], dets[order],
                          hits_a[order], len(starts), int(ok.sum()), time.perf_counter() - t0)
-
-
-def dk_options_help(method: str) -> dict[str, Any]:
-    """The keyword options a DK method accepts, with their defaults (for errors and docs)."""
-    import inspect
-
-    from ..robot import DK_METHODS
-
-    sig = inspect.signature(DK_METHODS[method])
-    return {k: v.default for k, v in list(sig.parameters.items())[3:]}
