@@ -191,14 +191,22 @@ def cmd_certify(args) -> int:
     return EXIT_FAILED
 
 
-def cmd_codegen(args) -> int:
-    from .codegen import export
+def _robot_from_file(path, range_file=None):
+    """The :class:`~rss6opt.robot.Robot` of a robot file or of a problem file's ``robot:``,
+    with the proper range of the max_range result ``range_file`` attached when given."""
     from .robot import Robot
 
-    obj = load_file(args.file)
+    obj = load_file(path)
     robot = Robot.from_config(obj if isinstance(obj, RobotConfig) else obj.robot)
-    if args.range:
-        robot.attach_range(args.range)
+    if range_file:
+        robot.attach_range(range_file)
+    return robot
+
+
+def cmd_codegen(args) -> int:
+    from .codegen import export
+
+    robot = _robot_from_file(args.file, args.range)
     res = export(robot, args.output, compile=args.compile)
     for f in res.files():
         print(f"wrote {f}")
@@ -224,26 +232,22 @@ def _numbers(values, option: str, file) -> list[float] | None:
 
 def cmd_export(args) -> int:
     from .export import export
-    from .robot import Robot
 
-    obj = load_file(args.file)
-    robot = Robot.from_config(obj if isinstance(obj, RobotConfig) else obj.robot)
+    robot = _robot_from_file(args.file)
     pose = _numbers(args.pose, "--pose", args.file)
     theta = _numbers(args.theta, "--theta", args.file)
     res = export(robot, args.output, args.format, pose=pose, theta=theta, source=str(args.file))
     for f in res.files:
         print(f"wrote {f}")
     return EXIT_OK
+
+
 def cmd_check(args) -> int:
     from pathlib import Path
 
     from .reports.check import read_trajectory, run_check
-    from .robot import Robot
 
-    obj = load_file(args.robot)
-    robot = Robot.from_config(obj if isinstance(obj, RobotConfig) else obj.robot)
-    if args.range:
-        robot.attach_range(args.range)
+    robot = _robot_from_file(args.robot, args.range)
     read_trajectory(args.trajectory, args.kind)  # bad input: exit 2 before any work
     out = args.output or Path("results") / "check" / Path(args.trajectory).stem
     result, files = run_check(robot, args.trajectory, out, args.kind)

@@ -332,6 +332,24 @@ class Kinematics:
         residual = ca.mmax(ca.fabs(ca.sqrt(sq) - self._L))
         return t + scale * dt, cayley(scale * dw) @ R, residual
 
+    def masked_newton_expr(self, theta, t, R, n_iter: int, tol: float, T=None):
+        """``n_iter`` unrolled :meth:`newton_step_expr` steps, each masked: once the closure
+        residual (mm) is at most ``tol`` the state is frozen, so the result is the iterate at
+        which a loop that stops there would stop.
+
+        Returns ``(t, R, iterations, residual_mm)``, the residual being that of the final
+        state. ``T`` as in :meth:`newton_step_expr`.
+        """
+        iters = ca.SX(0)
+        for _ in range(n_iter):
+            t_new, R_new, res = self.newton_step_expr(theta, t, R, T=T)
+            active = res > tol
+            t = ca.if_else(active, t_new, t)
+            R = ca.if_else(active, R_new, R)
+            iters = iters + active
+        _, _, res = self.newton_step_expr(theta, t, R, T=T)
+        return t, R, iters, res
+
     def dk_newton_function(self, max_iter: int = DK_MAX_ITER, tol: float = DK_TOL_MM,
                            name: str = "dk_newton") -> ca.Function:
         """Unrolled Newton DK: ``dk(theta, pose_guess) -> pose, iterations, residual, success``.
@@ -345,14 +363,7 @@ class Kinematics:
         guess = ca.SX.sym("pose_guess", 6)
         t = guess[0:3]
         R = self.rotation_expr(guess)
-        iters = ca.SX(0)
-        for _ in range(max_iter):
-            t_new, R_new, res = self.newton_step_expr(th, t, R)
-            active = res > tol
-            t = ca.if_else(active, t_new, t)
-            R = ca.if_else(active, R_new, R)
-            iters = iters + active
-        _, _, res = self.newton_step_expr(th, t, R)
+        t, R, iters, res = self.masked_newton_expr(th, t, R, max_iter, tol)
         roll, pitch, yaw = rpy_from_rotation(R)
         pose = ca.vertcat(t, roll, pitch, yaw)
         # A NaN anywhere in the state propagates into res, and NaN <= tol is false.

@@ -351,14 +351,8 @@ class ExportKinematics:
         t, R = ca.SX.sym("t", 3), ca.SX.sym("R", 3, 3)
         tips_a, tips_b = kin.crank_tips_expr(th_a), kin.crank_tips_expr(th_b)
         t_pred, R_pred, predictor = self._predict_expr(tips_a, t, R, th_b - th_a)
-        tc, Rc, iters = t_pred, R_pred, ca.SX(0)
-        for _ in range(newton_iter):
-            t_new, R_new, res = kin.newton_step_expr(None, tc, Rc, T=tips_b)
-            active = res > tol
-            tc = ca.if_else(active, t_new, tc)
-            Rc = ca.if_else(active, R_new, Rc)
-            iters = iters + active
-        _, _, res = kin.newton_step_expr(None, tc, Rc, T=tips_b)
+        tc, Rc, iters, res = kin.masked_newton_expr(None, t_pred, R_pred, newton_iter, tol,
+                                                    T=tips_b)
         corrector, j1s, det = self._check_expr(tips_b, tc, Rc, t_pred, R_pred)
         return ca.Function(
             "track_substep", [th_a, th_b, t, R],

@@ -60,6 +60,25 @@ def check_output_dir(path: str | Path, what: str) -> Path:
     return Path(path)
 
 
+def make_output_dir(path: str | Path, what: str, error: type[InputError] = InputError) -> Path:
+    """Create the output directory ``path`` (and its parents) and return it.
+
+    Raises ``error`` (an :class:`~rss6opt.errors.InputError`; one line naming ``path``,
+    ``what`` and the problem) when it is a file, cannot be created or cannot be written.
+    """
+    path = Path(path)
+    problem = output_dir_problem(path)
+    if problem is None:
+        try:
+            path.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            problem = f"cannot be created ({exc.strerror})"
+    if problem:
+        raise error(f"{path}: {what}: the output directory {problem}; give a writable "
+                    "directory (it is created if missing)")
+    return path
+
+
 def _atomic_write_bytes(path: Path, data: bytes) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)

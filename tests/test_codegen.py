@@ -493,3 +493,18 @@ def test_evaluation_names_still_import_from_codegen():
         assert getattr(codegen, name) is getattr(evaluation, name)
     with pytest.raises(AttributeError):
         codegen.no_such_name  # noqa: B018
+
+
+@pytest.mark.parametrize("case", ["existing_file", "under_a_file"])
+def test_codegen_output_dir_is_bad_input(tmp_path, capsys, case):
+    """``codegen -o`` naming a file, or a directory under a file, is bad input: exit 2, one line
+    naming the path and ``-o``, and nothing written."""
+    from .problems import input_error_line
+
+    blocker = tmp_path / "taken"
+    blocker.write_text("not a directory\n")
+    out = blocker if case == "existing_file" else blocker / "c"
+    line = input_error_line(capsys, ["codegen", str(PAPER_YAML), "-o", str(out)], out)
+    assert "-o" in line and "directory" in line, line
+    assert blocker.read_text() == "not a directory\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["taken"]

@@ -19,6 +19,7 @@ import numpy as np
 from ..errors import CodegenError, CodegenInputError
 from ..kinematics import DK_MAX_ITER, DK_TOL_MM
 from ..kinematics_export import EXPORTED
+from ..results import make_output_dir
 from .build import CFLAGS, WARNING_FLAGS, compile_library
 from .render import render
 from .sources import (
@@ -107,21 +108,6 @@ class CodegenResult:
         return out + ([self.library] if self.library else [])
 
 
-def _usable_dir(out_dir: Path) -> Path:
-    out_dir = Path(out_dir)
-    if out_dir.exists() and not out_dir.is_dir():
-        raise CodegenInputError(f"{out_dir}: output directory is an existing file; give a "
-                                "directory (it is created if missing)")
-    try:
-        out_dir.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise CodegenInputError(f"{out_dir}: cannot create the output directory "
-                                f"({exc.strerror}); give a writable directory") from None
-    if not os.access(out_dir, os.W_OK):
-        raise CodegenInputError(f"{out_dir}: output directory is not writable")
-    return out_dir
-
-
 def export(robot: Robot, out_dir: str | Path, compile: bool = False,
            compiler: str | None = None) -> CodegenResult:
     """Write the C export of ``robot`` to ``out_dir`` (and, with ``compile``, build it).
@@ -139,7 +125,7 @@ def export(robot: Robot, out_dir: str | Path, compile: bool = False,
     """
     from ..results import write_text_atomic
 
-    out_dir = _usable_dir(Path(out_dir))
+    out_dir = make_output_dir(out_dir, "-o", CodegenInputError)
     src = generate_sources(robot)
     res = CodegenResult(
         directory=out_dir,

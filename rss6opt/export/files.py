@@ -10,6 +10,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..errors import InputError
+from ..results import make_output_dir
 from .mjcf import SimOptions, mjcf_text
 from .model import ModelOptions
 from .urdf import joint_states_text, urdf_text
@@ -35,18 +36,7 @@ class ExportResult:
 
 def usable_dir(out_dir: str | Path, what: str = "-o") -> Path:
     """``out_dir``, created if missing; :class:`InputError` if it is a file or not creatable."""
-    out_dir = Path(out_dir)
-    if out_dir.exists() and not out_dir.is_dir():
-        raise InputError(f"{out_dir}: {what}: the output directory is an existing file; give a "
-                         "directory (it is created if missing)")
-    try:
-        out_dir.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise InputError(f"{out_dir}: {what}: cannot create the output directory "
-                         f"({exc.strerror}); give a writable directory") from None
-    if not os.access(out_dir, os.W_OK):
-        raise InputError(f"{out_dir}: {what}: the output directory is not writable")
-    return out_dir
+    return make_output_dir(out_dir, what)
 
 
 def configuration(robot: Robot, pose=None, theta=None, where: str = "") -> PassiveJoints:

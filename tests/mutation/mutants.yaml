@@ -1114,3 +1114,12 @@
   why: "sin/cos/atan2/acos results would not cover libm's error (the size of the 16-ulp margin
     itself cannot be tested here: this machine's errors stay below one ulp on the arguments tried)"
   tests: [tests/test_intervals.py::test_points_contain_arb_ball]
+- id: codegen-output-dir-unchecked
+  issue: '11'
+  file: rss6opt/results.py
+  old: "    if problem:\n        raise error("
+  new: "    if False:\n        raise error("
+  why: codegen and export write into an -o that is a file or under a file without saying so
+  tests:
+  - tests/test_codegen.py::test_codegen_output_dir_is_bad_input
+  - tests/test_export.py

@@ -61,12 +61,7 @@ def continuation_step_function(kin: Kinematics, newton_iter: int = CONT_NEWTON_I
     t = pose[0:3] + xi[0:3]
     R = cayley(xi[3:6]) @ R0
     t_pred, R_pred = t, R
-    for _ in range(newton_iter):
-        t_new, R_new, res = kin.newton_step_expr(th_b, t, R)
-        active = res > tol
-        t = ca.if_else(active, t_new, t)
-        R = ca.if_else(active, R_new, R)
-    _, _, res = kin.newton_step_expr(th_b, t, R)
+    t, R, _, res = kin.masked_newton_expr(th_b, t, R, newton_iter, tol)
     roll, pitch, yaw = rpy_from_rotation(R)
     new_pose = ca.vertcat(t, roll, pitch, yaw)
     predictor = ca.norm_2(ca.vertcat(xi[0:3], lc * xi[3:6]))

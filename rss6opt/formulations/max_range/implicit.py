@@ -130,11 +130,7 @@ def track_step_function(robot: Robot, newton_iter: int = TRACK_NEWTON_ITER) -> c
         guess = pose + S @ (th_b - th_a)
         t, R = guess[0:3], kin.rotation_expr(guess)
         t0, R0 = t, R
-        for _ in range(newton_iter):
-            t_new, R_new, res = kin.newton_step_expr(th_b, t, R)
-            active = res > DK_TOL_MM
-            t = ca.if_else(active, t_new, t)
-            R = ca.if_else(active, R_new, R)
+        t, R, _, _ = kin.masked_newton_expr(th_b, t, R, newton_iter, DK_TOL_MM)
         roll, pitch, yaw = rpy_from_rotation(R)
         new = ca.vertcat(t, roll, pitch, yaw)
         res, _ = kin.closure(new, th_b)
