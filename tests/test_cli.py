@@ -68,3 +68,26 @@ def test_console_script_equals_module():
                         "problems/robots/paper.yaml"], cwd=ROOT, capture_output=True, text=True,
                        timeout=120)
     assert a.returncode == b.returncode == 0 and a.stdout == b.stdout
+
+
+def test_written_files_get_the_usual_permissions(tmp_path):
+    """Atomic writes go through an owner-only temporary file; the result must still get
+    ``0666 & ~umask`` (0644 under umask 022) like any file, so another user or a web server
+    can read results, exports and generated C."""
+    import os
+    import stat
+
+    from rss6opt.codegen import export as codegen_export
+    from rss6opt.results import write_json_atomic, write_text_atomic
+
+    from .problems import paper_robot
+
+    old = os.umask(0o022)
+    try:
+        files = [write_json_atomic(tmp_path / "r.json", {"a": 1}),
+                 write_text_atomic(tmp_path / "t.md", "x\n"),
+                 *codegen_export(paper_robot(), tmp_path / "c").files()]
+    finally:
+        os.umask(old)
+    for f in files:
+        assert stat.S_IMODE(f.stat().st_mode) == 0o644, (f, oct(f.stat().st_mode))

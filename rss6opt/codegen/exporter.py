@@ -8,7 +8,6 @@ files rendered from ``templates/main.c.j2``, ``Makefile.j2`` and ``README.md.j2`
 
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -140,14 +139,5 @@ def export(robot: Robot, out_dir: str | Path, compile: bool = False,
         lib = compile_library(res.source, out_dir / f"lib{src.base}.so", compiler)
         _check_library(robot, lib, src.prefix)
         res.library = lib
-    _publish(res.files())
     return res
 
-
-def _publish(files: list[Path]) -> None:
-    """Give written files the usual permissions (temporary files are created owner-only)."""
-    mask = os.umask(0)
-    os.umask(mask)
-    for f in files:
-        mode = 0o755 if f.suffix == ".so" else 0o644
-        os.chmod(f, mode & ~mask)

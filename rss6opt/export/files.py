@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -118,14 +117,5 @@ def export(robot: Robot, out_dir: str | Path, fmt: str, pose=None, theta=None,
         states = joint_states_text(robot, model, pj, name, label)
         result.files.append(write_text_atomic(out_dir / name, text))
         result.files.append(write_text_atomic(out_dir / "joint_states.yaml", states))
-    _publish(result.files)
     return result
 
-
-def _publish(files: list[Path]) -> None:
-    """Give written files the usual permissions (the atomic writer's temporary files are
-    created owner-only)."""
-    mask = os.umask(0)
-    os.umask(mask)
-    for f in files:
-        os.chmod(f, 0o644 & ~mask)

@@ -1123,3 +1123,11 @@
   tests:
   - tests/test_codegen.py::test_codegen_output_dir_is_bad_input
   - tests/test_export.py
+- id: atomic-write-owner-only
+  issue: '17'
+  file: rss6opt/results.py
+  old: "        os.fchmod(fd, 0o666 & ~_umask())"
+  new: "        pass"
+  why: results, exports and generated C are left owner-only (mkstemp's 0600)
+  tests:
+  - tests/test_cli.py::test_written_files_get_the_usual_permissions
