@@ -511,6 +511,24 @@ def test_without_a_compiler_the_sx_path_says_why(monkeypatch, tmp_path):
         _ = rss6opt.load_robot(PAPER_YAML).fast
 
 
+def test_without_cffi_the_sx_path_says_why(monkeypatch):
+    """No cffi: ``auto`` falls back to the SX Functions and says so, ``compiled`` is an error
+    naming cffi, and the calls still give the compiled path's answers."""
+    import sys
+
+    fast = rss6opt.load_robot(PAPER_YAML).use_fast("auto")
+    pose = fast.home.pose + [1, -2, 0.5, 0.01, 0, -0.02]
+    want_theta, want_check = fast.ik(pose), fast.check(pose)
+    monkeypatch.setitem(sys.modules, "cffi", None)   # import cffi now raises ImportError
+    robot = rss6opt.load_robot(PAPER_YAML).use_fast("auto")
+    assert robot.fast is None and "cffi is not installed" in robot.fast_reason
+    np.testing.assert_allclose(robot.ik(pose), want_theta, atol=1e-12)
+    assert robot.check(pose).status == want_check.status
+    assert robot.tracker().backend == "sx"
+    with pytest.raises(CodegenError, match="cffi"):
+        rss6opt.load_robot(PAPER_YAML).use_fast("compiled")
+
+
 # ---------------------------------------------------------------------------- the C export
 def test_export_header_has_the_limits_and_range_and_the_example_prints_the_status(tmp_path,
                                                                                   capsys):

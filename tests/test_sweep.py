@@ -137,7 +137,7 @@ def test_sweep_cli_files_and_rerun_reuses(tmp_path, capsys):
     assert doc["status"] == "solved" and doc["solved_now"] == 4
     rows = doc["points"]
     assert [r["crank_length"] for r in rows] == [50, 55, 60, 65]
-    assert all(r["max_range.verified"] for r in rows)
+    assert all(r["max_range.verified"] == "sampled" for r in rows)
     # The range falls as the crank grows (SPEC.md: it depends mainly on l_TB).
     hw = [r["max_range.half_width_mean"] for r in rows]
     assert all(np.diff(hw) < 0)
@@ -156,7 +156,7 @@ def test_shipped_crank_sweep_golden():
     doc = json.loads((ROOT / "results" / "sweep_crank" / "result.json").read_text())
     rows = doc["points"]
     assert [r["crank_length"] for r in rows] == [45, 50, 55, 60, 65, 70, 75, 80]
-    assert all(r["max_range.verified"] for r in rows)
+    assert all(r["max_range.verified"] == "sampled" for r in rows)
     hw = [r["max_range.half_width_mean"] for r in rows]
     assert all(np.diff(hw) < 0)
     built = sweep.build(load_problem(PROBLEMS / "sweep_crank.yaml"))
@@ -204,7 +204,7 @@ def test_shipped_crank_rod_sweep_golden():
     (numpy det J2 ~ 0 where continuation stops)."""
     doc = json.loads((ROOT / "results" / "sweep_crank_rod" / "result.json").read_text())
     rows = doc["points"]
-    assert len(rows) == 12 and all(r["max_range.verified"] for r in rows)
+    assert len(rows) == 12 and all(r["max_range.verified"] == "sampled" for r in rows)
     assert all(r["workspace.status"] == "solved" and not r["workspace.clipped"] for r in rows)
     assert len(doc["pareto_front"]) >= 3
     for f in ("range_heatmap.png", "pareto.png", "points.csv"):

@@ -159,7 +159,8 @@ def figures(kind: str, result: Result) -> dict[str, Any]:
             "max_range.objective": float(v["objective"]),
             "max_range.half_width_mean": float(np.mean(hi - lo) / 2),
             "max_range.theta_min": lo.tolist(), "max_range.theta_max": hi.tolist(),
-            "max_range.verified": bool(v.get("verified")),
+            # How the range was verified ("sampled", "certified"), or False.
+            "max_range.verified": v.get("verified") or False,
             "max_range.min_j1_margin": ver.get("min_j1_margin"),
             "max_range.min_det_margin": ver.get("min_det_margin"),
         })

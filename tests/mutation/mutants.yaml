@@ -1131,3 +1131,11 @@
   why: results, exports and generated C are left owner-only (mkstemp's 0600)
   tests:
   - tests/test_cli.py::test_written_files_get_the_usual_permissions
+- id: compiled-without-cffi-silent
+  issue: '13'
+  file: rss6opt/fastcall.py
+  old: "        if backend == \"compiled\":\n            raise CodegenError(\"the compiled per-call path needs cffi"
+  new: "        if False:\n            raise CodegenError(\"the compiled per-call path needs cffi"
+  why: fast backend 'compiled' without cffi silently runs the SX Functions
+  tests:
+  - tests/test_operator.py::test_without_cffi_the_sx_path_says_why
