@@ -6,8 +6,9 @@
 # angle has no interior extremum over U (row i of J2 never vanishes), so the boundary holds the
 # extremes, as the paper's search trajectories on the surface of U_R.
 # Branch: the robot's working mode [+, -, +, -, +, -] (SPEC.md's default reading).
-# The paper's answer [-pi/3, -pi/3, pi, pi, pi/3, pi/3] is a grid answer with step pi/3: the
-# result reports that coarse grid too (paper.coarse_grid_theta0).
+# The paper's answer [-pi/3, -pi/3, pi, pi, pi/3, pi/3] (also the robot file's theta0) is a grid
+# answer with step pi/3: `reference` asks for that comparison, and its grid_step for the answer
+# of the same pose set on that coarse grid (reference_comparison.coarse_grid_theta0).
 # Robot: problems/robots/paper.yaml (Table 1 corrected, l_TB = 55, l_AT = 250 assumed).
 #
 # Run: python -m rss6opt solve problems/theta0.yaml   (writes results/theta0/)
@@ -30,3 +31,8 @@ lambda: 0.5
 grid_step: {deg: 0.5}
 refine: true
 branch_reading: working_mode
+reference:
+  theta0: {deg: [-60, -60, 180, 180, 60, 60]}
+  source: paper Section 4.1 (lambda = 0.5)
+  grid_step: {deg: 60}
+  note: this robot has l_TB = 55, l_AT = 250 assumed (SPEC.md) and its own pose set

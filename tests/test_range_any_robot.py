@@ -460,3 +460,10 @@ def test_theta0_reports_whether_the_required_span_fits_the_motor_limits(tmp_path
     lim = reachy.theta_limits
     inside = (rel.min(axis=0) >= lim[:, 0]) & (rel.max(axis=0) <= lim[:, 1])
     assert ml["range_within_limits"] == inside.tolist()
+    # Compared with the robot file's own θ0 (Reachy's motor zeros), not with the paper's.
+    assert "reference_comparison" not in doc and "paper" not in doc
+    np.testing.assert_allclose(doc["robot_file"]["theta0"], reachy.geometry.theta0, atol=1e-12)
+    rel_file = np.angle(np.exp(1j * theta))   # θ relative to the file's θ0
+    lo, hi = rel_file.min(axis=0), rel_file.max(axis=0)
+    want = hi - lo + 0.5 * np.abs(hi + lo)   # Eq. 16 at the file's θ0 (λ = 0.5)
+    np.testing.assert_allclose(doc["robot_file"]["objective"], want, atol=1e-6)

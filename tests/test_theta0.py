@@ -140,7 +140,30 @@ def test_working_mode_reading_with_pi_over_3_grid_reproduces_the_paper(paper_bui
     assert result.values["grid_step"]["points"] == 6
     np.testing.assert_allclose(_wrapdiff(result.values["theta0"], PAPER), 0, atol=1e-12)
     assert result.values["theta0"][2] == pytest.approx(np.pi)  # π is on the grid, −π is not
-    assert result.values["paper"]["coarse_grid_equals_paper"]
+    assert "reference_comparison" not in result.values   # none asked for
+    # The paper robot's file has the paper's θ0: no difference there.
+    np.testing.assert_allclose(result.values["robot_file"]["difference_rad"], 0, atol=1e-12)
+
+
+def test_reference_comparison_solves_the_reference_grid_too(paper_built):
+    """A reference with its own grid step: the fine-grid answer is compared with it, and the
+    same pose set on the reference's grid gives the paper's θ0 exactly (SPEC.md); a
+    reference that is not the coarse grid's answer is reported as such."""
+    from rss6opt.config.theta0 import Theta0Reference
+
+    ref = Theta0Reference(theta0=tuple(PAPER), source="paper", grid_step=math.pi / 3)
+    result = tj.solve(_variant(paper_built, reference=ref))
+    rc = result.values["reference_comparison"]
+    assert rc["coarse_grid_equals_reference"] is True
+    np.testing.assert_allclose(_wrapdiff(rc["coarse_grid_theta0"], PAPER), 0, atol=1e-12)
+    np.testing.assert_allclose(rc["difference_rad"],
+                               _wrapdiff(result.values["theta0"], PAPER), atol=1e-12)
+    assert all(v > f for v, f in zip(rc["objective_at_reference"], result.values["objective"],
+                                     strict=True))
+    shifted = Theta0Reference(theta0=tuple(PAPER + 0.3), source="elsewhere",
+                              grid_step=math.pi / 3)
+    other = tj.solve(_variant(paper_built, reference=shifted))
+    assert other.values["reference_comparison"]["coarse_grid_equals_reference"] is False
 
 
 def test_theta0_follows_the_robot_symmetry(paper_built):
@@ -330,6 +353,11 @@ TRAJ = {"trajectories": [{"start": [0, 0, 219, 0, 0, 0], "end": [5, 0, 219, 0, 0
                           "count": 3}]}
 BAD = [
     ("grid_step_zero", "grid_step", 0, "grid_step", "(0, pi]"),
+    ("reference_five", "reference", {"theta0": [0, 0, 0, 0, 0], "source": "x"},
+     "reference.theta0", "six angles"),
+    ("reference_step", "reference", {"theta0": [0] * 6, "source": "x", "grid_step": -1},
+     "reference.grid_step", "(0, pi]"),
+    ("reference_source", "reference", {"theta0": [0] * 6}, "reference.source", "missing"),
     ("grid_step_big", "grid_step", {"deg": 270}, "grid_step", "(0, pi]"),
     ("lambda_negative", "lambda", -1, "lambda", "greater than or equal"),
     ("reading", "branch_reading", "closest", "branch_reading", "'working_mode' or 'nearest'"),
@@ -381,7 +409,7 @@ def test_golden_result_of_shipped_theta0_problem(tmp_path):
                                atol=1e-7)
     np.testing.assert_allclose(result.values["objective"], stored["objective"], rtol=1e-8)
     np.testing.assert_allclose(result.values["ranges"], stored["ranges"], atol=1e-7)
-    assert stored["paper"]["coarse_grid_equals_paper"] is True
+    assert stored["reference_comparison"]["coarse_grid_equals_reference"] is True
     assert stored["verification"]["verified"] is True
     assert result.values["pose_set"]["boundary_points"] == stored["pose_set"]["boundary_points"]
     names = {f.name for f in files}

@@ -14,7 +14,7 @@ from typing import Annotated, Literal
 
 from pydantic import BeforeValidator, Field, ValidationInfo, field_validator
 
-from .base import Pose, StrictModel, angle_field
+from .base import Angles6, Pose, StrictModel, angle_field
 from .problem import ProblemBase, register_kind
 from .workspace import WorkspaceSpec
 
@@ -65,6 +65,26 @@ def _grid_step(value, info: ValidationInfo) -> float:
     return step
 
 
+def _optional_grid_step(value, info: ValidationInfo) -> float | None:
+    return None if value is None else _grid_step(value, info)
+
+
+class Theta0Reference(StrictModel):
+    """Published θ0 values to compare with (``reference_comparison`` in ``result.json``).
+
+    Every result is compared with the θ0 of its robot file; a reference adds a second
+    comparison, e.g. with a paper's answer, and optionally the answer of the same pose set on
+    that reference's coarser grid (the paper's Δθ0 = π/3).
+    """
+
+    theta0: Angles6 = Field(description="the reference θ0 of each chain")
+    source: str = Field(description="where the values come from, e.g. 'paper Section 4.1'")
+    grid_step: Annotated[float | None, BeforeValidator(_optional_grid_step)] = Field(
+        default=None, description="the reference's own grid step Δθ0 (e.g. {deg: 60}): the "
+        "same pose set is solved on that grid too, to tell a grid effect from a disagreement")
+    note: str | None = Field(default=None, description="caveats of the comparison")
+
+
 @register_kind
 class Theta0Problem(ProblemBase):
     """A ``kind: theta0`` file. See ``problems/theta0.yaml``."""
@@ -82,3 +102,6 @@ class Theta0Problem(ProblemBase):
         description="IK branch at each pose: the robot's working mode (sign(J1) pattern), or "
         "whichever branch is nearest theta0 (SPEC.md: can jump to the other working mode)",
     )
+    reference: Theta0Reference | None = Field(
+        default=None, description="optional published θ0 to compare with (the robot file's "
+        "θ0 is always compared)")

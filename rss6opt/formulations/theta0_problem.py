@@ -24,8 +24,6 @@ from .workspace.boundary import boundary_of_orientation
 from .workspace.margins import BufferedMap
 from .workspace.problem import build_spec
 
-# The paper's optimum (Section 4.1, λ = 0.5), as SPEC.md's table.
-PAPER_THETA0 = np.array([-np.pi / 3, -np.pi / 3, np.pi, np.pi, np.pi / 3, np.pi / 3])
 # Occupancy bins over the circle for the whole-workspace check of the ranges.
 CHECK_BINS = 1 << 16
 
@@ -154,6 +152,22 @@ def _coverage(occ: np.ndarray, theta0: float, r_min: float, r_max: float) -> tup
     return excess <= w, excess
 
 
+def _reference_comparison(ref, theta0: np.ndarray, chains: list[dict]) -> dict:
+    """The result against a published θ0 (the file's ``reference``): differences, the
+    objective there, and, with the reference's grid step, the same pose set's answer on that
+    grid and whether it is the reference (then a difference is the grid's, not the method's)."""
+    out = {"theta0": np.asarray(ref.theta0), "source": ref.source, "note": ref.note,
+           "difference_rad": t0.wrap(theta0 - np.asarray(ref.theta0)),
+           "objective_at_reference": [r["reference"]["value"] for r in chains],
+           "objective_total_at_reference": float(sum(r["reference"]["value"] for r in chains))}
+    if ref.grid_step:
+        coarse = np.array([r["coarse_grid_theta0"] for r in chains])
+        out.update({"coarse_grid_step_rad": ref.grid_step, "coarse_grid_theta0": coarse,
+                    "coarse_grid_equals_reference": bool(np.allclose(
+                        t0.wrap(coarse - np.asarray(ref.theta0)), 0, atol=1e-12))})
+    return out
+
+
 def _motor_limit_check(limits: np.ndarray, ranges) -> dict:
     """Does the range each chain needs fit its motor limits (relative to θ0, SPEC.md)?
 
@@ -179,7 +193,11 @@ def solve(built: Theta0Built, progress: bool = False) -> Result:
     t_collect = time.perf_counter() - t_start
     reading, lam = p.branch_reading, p.weight
     grid, step = t0.theta0_grid(p.grid_step)
-    coarse_grid, _ = t0.theta0_grid(math.pi / 3)
+    reference = p.reference
+    ref_theta0 = None if reference is None else np.asarray(reference.theta0)
+    coarse_grid = (t0.theta0_grid(reference.grid_step)[0]
+                   if reference is not None and reference.grid_step else None)
+    file_theta0 = np.asarray(built.robot.geometry.theta0, dtype=float)
     chains, curves = [], []
     worst_status = Status.SOLVED
     for i in range(6):
@@ -201,19 +219,20 @@ def solve(built: Theta0Built, progress: bool = False) -> Result:
             final = row["grid"]
         row["theta0"], row["value"] = final["theta0"], final["value"]
         row["range"] = [final["r_min"], final["r_max"]]
-        pv, plo, phi_ = t0.evaluate(a, float(PAPER_THETA0[i]), lam, reading)
-        row["paper"] = {"theta0": float(PAPER_THETA0[i]), "value": pv, "range": [plo, phi_]}
-        zv, zlo, zhi = t0.evaluate(a, 0.0, lam, reading)
-        row["theta0_zero"] = {"value": zv, "range": [zlo, zhi]}
-        cg = t0.grid_objective(a, coarse_grid, lam, reading)
-        row["coarse_grid_theta0"] = cg["theta0"]
+        # The same objective at the robot file's θ0, at θ0 = 0 and at the reference's θ0.
+        for key, at in (("robot_file", file_theta0[i]), ("theta0_zero", 0.0),
+                        ("reference", None if ref_theta0 is None else ref_theta0[i])):
+            if at is not None:
+                v, lo_, hi_ = t0.evaluate(a, float(at), lam, reading)
+                row[key] = {"theta0": float(at), "value": v, "range": [lo_, hi_]}
+        if coarse_grid is not None:
+            row["coarse_grid_theta0"] = t0.grid_objective(a, coarse_grid, lam, reading)["theta0"]
         if angles.occupancy is not None and reading == "working_mode":
             ok, excess = _coverage(angles.occupancy[i], row["theta0"], *row["range"])
             row["whole_workspace_check"] = {"covered": ok, "excess_rad": excess}
         chains.append(row)
         curves.append(g["objective"])
     theta0 = np.array([r["theta0"] for r in chains])
-    coarse = np.array([r["coarse_grid_theta0"] for r in chains])
     checks = [r.get("whole_workspace_check", {}).get("covered", True) for r in chains]
     if angles.occupancy is None:
         how = "the pose set is the whole domain (trajectories); ranges evaluated on every pose"
@@ -246,16 +265,11 @@ def solve(built: Theta0Built, progress: bool = False) -> Result:
         "grid_step": {"requested_rad": p.grid_step, "used_rad": step,
                       "used_deg": math.degrees(step), "points": len(grid)},
         "refine": p.refine,
-        "paper": {
-            "theta0": PAPER_THETA0,
-            "note": "paper Section 4.1 (lambda = 0.5); this robot has l_TB = 55, l_AT = 250 "
-                    "assumed (SPEC.md) and its own pose set",
-            "difference_rad": t0.wrap(theta0 - PAPER_THETA0),
-            "objective_at_paper_theta0": [r["paper"]["value"] for r in chains],
-            "coarse_grid_step_rad": math.pi / 3,
-            "coarse_grid_theta0": coarse,
-            "coarse_grid_equals_paper": bool(np.allclose(t0.wrap(coarse - PAPER_THETA0), 0,
-                                                         atol=1e-12)),
+        "robot_file": {
+            "theta0": file_theta0,
+            "difference_rad": t0.wrap(theta0 - file_theta0),
+            "objective": [r["robot_file"]["value"] for r in chains],
+            "objective_total": float(sum(r["robot_file"]["value"] for r in chains)),
         },
         "motor_limits": _motor_limit_check(built.robot.theta_limits,
                                            [r["range"] for r in chains]),
@@ -265,6 +279,8 @@ def solve(built: Theta0Built, progress: bool = False) -> Result:
         "_plot": {"grid": grid, "curves": curves, "chains": chains, "lambda": lam,
                   "reading": reading, "step": step},
     }
+    if reference is not None:
+        values["reference_comparison"] = _reference_comparison(reference, theta0, chains)
     stats = {"grid_points": len(grid), "poses": angles.info["poses"]}
     if built.workspace is not None:
         stats["margin_evaluations"] = built.workspace[0].evaluations

@@ -28,7 +28,12 @@ def plot_objective(data: dict, path: str | Path) -> Path:
         if "refined" in row:
             ax.plot(row["refined"]["theta0"], row["refined"]["value"], "k*", ms=9,
                     label="refined (IPOPT)")
-        ax.axvline(row["paper"]["theta0"], color="gray", ls="--", lw=1, label="paper θ0")
+        ax.axvline(row["robot_file"]["theta0"], color="gray", ls="--", lw=1,
+                   label="robot file's θ0")
+        if "reference" in row and abs(row["reference"]["theta0"]
+                                      - row["robot_file"]["theta0"]) > 1e-9:
+            ax.axvline(row["reference"]["theta0"], color="tab:red", ls=":", lw=1,
+                       label="reference θ0")
         ax.set_title(f"chain {i + 1}: θ0 = {row['theta0']:+.4f} rad, f = {row['value']:.4f}",
                      fontsize=9)
         ax.set_xticks(_PI_TICKS, _PI_LABELS)
@@ -50,14 +55,14 @@ def plot_ranges(data: dict, path: str | Path) -> Path:
     chains = data["chains"]
     x = np.arange(1, 7)
     for ax, key, title in ((axes[0, 0], "theta0_zero", "θ0 = 0 for every chain (Fig. 12)"),
-                           (axes[0, 1], None, "optimal θ0 (Fig. 14) and the paper's θ0")):
+                           (axes[0, 1], None, "optimal θ0 (Fig. 14) and the robot file's θ0")):
         if key is None:
             lo = np.array([r["range"][0] for r in chains])
             hi = np.array([r["range"][1] for r in chains])
-            plo = np.array([r["paper"]["range"][0] for r in chains])
-            phi = np.array([r["paper"]["range"][1] for r in chains])
+            plo = np.array([r["robot_file"]["range"][0] for r in chains])
+            phi = np.array([r["robot_file"]["range"][1] for r in chains])
             ax.bar(x + 0.18, phi - plo, bottom=plo, width=0.32, color="#cccccc",
-                   edgecolor="gray", label="paper θ0")
+                   edgecolor="gray", label="robot file's θ0")
             ax.bar(x - 0.18, hi - lo, bottom=lo, width=0.32, color=CHAIN_COLORS,
                    label="optimal θ0")
             for xi, r in zip(x, chains, strict=True):

@@ -1139,3 +1139,11 @@
   why: fast backend 'compiled' without cffi silently runs the SX Functions
   tests:
   - tests/test_operator.py::test_without_cffi_the_sx_path_says_why
+- id: theta0-reference-grid-always-equal
+  issue: '16'
+  file: rss6opt/formulations/theta0_problem.py
+  old: '"coarse_grid_equals_reference": bool(np.allclose('
+  new: '"coarse_grid_equals_reference": True or bool(np.allclose('
+  why: the theta0 report says the reference's coarse grid reproduces it even when it does not
+  tests:
+  - tests/test_theta0.py::test_reference_comparison_solves_the_reference_grid_too
