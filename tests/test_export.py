@@ -395,3 +395,37 @@ def test_readme_shows_a_picture_of_each_exported_robot():
         assert record[name]["made_with"] in ("mujoco-egl", "mujoco-osmesa", "matplotlib")
         assert f"]({record[name]['picture']})" in readme
         assert png.stat().st_size > 10_000 and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_model_section_of_the_robot_file_sets_radii_and_density(tmp_path, capsys):
+    """``model:`` in the robot file (lengths in the file's units) sets the capsules and the
+    density of both exports; the kinematics and its parameter hash do not change; a bad value
+    is one line naming ``model.<field>``."""
+    import xml.etree.ElementTree as ET
+
+    text = REACHY_YAML.read_text()   # in metres
+    section = ("model: {crank_radius: {mm: 3}, rod_radius: 0.0015, platform_radius: 0.004, "
+               "density: 1200}\n")
+    f = tmp_path / "reachy_shapes.yaml"
+    f.write_text(text + section)
+    robot = load_robot(f)
+    assert robot.geometry.parameter_hash == load_robot(REACHY_YAML).geometry.parameter_hash
+    assert main(["export", str(f), "--format", "mjcf", "-o", str(tmp_path / "m")]) == 0
+    assert main(["export", str(f), "--format", "urdf", "-o", str(tmp_path / "u")]) == 0
+    capsys.readouterr()
+    xml = (tmp_path / "m" / f"{robot.name}.xml").read_text()
+    root = ET.fromstring(xml)
+    sizes = {g.get("name"): float(g.get("size").split()[0]) for g in root.iter("geom")
+             if g.get("name")}
+    assert sizes["crank1"] == pytest.approx(0.003) and sizes["rod1"] == pytest.approx(0.0015)
+    model = mujoco.MjModel.from_xml_path(str(tmp_path / "m" / f"{robot.name}.xml"))
+    crank = model.geom(mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "crank1"))
+    r, half = crank.size[0], crank.size[1]
+    volume = np.pi * r**2 * 2 * half + 4 / 3 * np.pi * r**3   # a capsule
+    body = model.body(crank.bodyid[0])
+    assert body.mass[0] == pytest.approx(1200 * volume, rel=1e-9)
+    assert "1200" in (tmp_path / "u" / f"{robot.name}.urdf").read_text()
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(text + "model: {rod_radius: -0.001}\n")
+    line = input_error_line(capsys, ["validate", str(bad)], bad)
+    assert "model.rod_radius" in line, line

@@ -387,6 +387,23 @@ def _coincident_groups(points) -> list[list[int]]:
     return groups
 
 
+class ModelConfig(StrictModel):
+    """Shapes and material of the exported MJCF/URDF models (``rss6opt export``): they change
+    nothing in the kinematics and are not part of the robot's parameter hash."""
+
+    crank_radius: PositiveLength | None = Field(
+        default=None, description="crank capsule radius (file's length unit); default 7 % of "
+        "the mean crank length")
+    rod_radius: PositiveLength | None = Field(
+        default=None, description="rod capsule radius; default 2 % of the mean rod length")
+    platform_radius: PositiveLength | None = Field(
+        default=None, description="radius of the platform's edge capsules; default 4 % of the "
+        "mean platform-joint radius")
+    density: float | None = Field(
+        default=None, gt=0, allow_inf_nan=False,
+        description="density of every link (kg/m^3, whatever the file's units); default 2700")
+
+
 class RobotConfig(UnitsScope):
     """A robot file. See ``problems/robots/paper.yaml`` and ``reachy_mini.yaml``."""
 
@@ -402,5 +419,8 @@ class RobotConfig(UnitsScope):
         default=None, min_length=N_CHAINS, max_length=N_CHAINS,
         description="sign(J1) pattern (IK branch per chain); default: the pattern at home",
     )
+    model: ModelConfig | None = Field(
+        default=None, description="optional shapes and density of the exported simulator "
+        "models (rss6opt export)")
     # The robot file it was read from (set by the loader, not by the file; None inline).
     _source: str | None = PrivateAttr(default=None)

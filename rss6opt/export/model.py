@@ -95,6 +95,17 @@ class ModelOptions:
     platform_radius: float | None = None
     density: float = 2700.0
 
+    @classmethod
+    def of_robot(cls, robot: Robot) -> ModelOptions:
+        """The options of the robot file's ``model:`` section (lengths already in mm), the
+        defaults for what it leaves out."""
+        cfg = getattr(getattr(robot, "config", None), "model", None)
+        if cfg is None:
+            return cls()
+        return cls(crank_radius=cfg.crank_radius, rod_radius=cfg.rod_radius,
+                   platform_radius=cfg.platform_radius,
+                   density=cfg.density if cfg.density is not None else cls.density)
+
     def resolved(self, robot: Robot) -> ModelOptions:
         g = robot.geometry
         out = ModelOptions(
@@ -155,7 +166,7 @@ def robot_model(robot: Robot, options: ModelOptions | None = None) -> RobotModel
     """The shared numbers of the MJCF and URDF export of ``robot``."""
     from ..passive import quaternion_from_matrix
 
-    opts = (options or ModelOptions()).resolved(robot)
+    opts = (options or ModelOptions.of_robot(robot)).resolved(robot)
     g = robot.geometry
     home = robot.passive_joints(robot.home.pose, np.zeros(6))
     lim, vel = robot.theta_limits, _velocity_limits(robot)

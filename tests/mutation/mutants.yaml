@@ -1147,3 +1147,11 @@
   why: the theta0 report says the reference's coarse grid reproduces it even when it does not
   tests:
   - tests/test_theta0.py::test_reference_comparison_solves_the_reference_grid_too
+- id: export-ignores-model-section
+  issue: '15'
+  file: rss6opt/export/model.py
+  old: "        if cfg is None:\n            return cls()"
+  new: "        if True:\n            return cls()"
+  why: the robot file's model radii and density are ignored by the export
+  tests:
+  - tests/test_export.py::test_model_section_of_the_robot_file_sets_radii_and_density
