@@ -78,6 +78,11 @@ def robot_info(robot, home: bool = True) -> str:
     if limited:
         lines.append("motor limits (rad, relative to theta0): " + ", ".join(
             f"{i + 1}: [{lo:+.4f}, {hi:+.4f}]" for i, (lo, hi) in enumerate(g.theta_limits)))
+    rng = robot.proper_range
+    if rng is not None:
+        lines.append(f"proper range (rad, relative to theta0; from {rng.source}): " + ", ".join(
+            f"{i + 1}: [{lo:+.4f}, {hi:+.4f}]"
+            for i, (lo, hi) in enumerate(zip(rng.theta_min, rng.theta_max, strict=True))))
     syms = find_symmetries(g)
     if syms:
         lines.append(f"symmetry: {len(syms)} operations besides the identity")

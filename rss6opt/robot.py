@@ -177,7 +177,28 @@ class Robot:
 
     @classmethod
     def from_config(cls, cfg: RobotConfig) -> Robot:
-        return cls(Geometry.from_config(cfg), cfg)
+        """The robot of a validated robot file, with the file's ``proper_range`` attached."""
+        robot = cls(Geometry.from_config(cfg), cfg)
+        if cfg.proper_range is not None:
+            robot._attach_file_range(cfg)
+        return robot
+
+    def _attach_file_range(self, cfg: RobotConfig) -> None:
+        """Attach the robot file's ``proper_range`` (a result path relative to the file, or a
+        mapping); errors name the robot file and the field."""
+        src = getattr(cfg, "_source", None)
+        where = src or f"robot '{cfg.name}'"
+        value = cfg.proper_range
+        if isinstance(value, dict):
+            self.attach_range(proper_range_from_mapping(value, file=f"{where}: proper_range"))
+            return
+        path = Path(value)
+        if not path.is_absolute() and src:
+            path = Path(src).parent / path
+        try:
+            self.attach_range(path)
+        except InputError as exc:
+            raise InputError(f"{where}: proper_range: {exc}") from None
 
     @property
     def name(self) -> str:

@@ -13,6 +13,7 @@ from __future__ import annotations
 import json
 import math
 import shutil
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -581,3 +582,46 @@ def test_a_result_naming_another_robot_is_refused_by_its_hash(tmp_path):
     path.write_text(json.dumps(doc))
     assert robot.attach_range(path).limits().proper_range.parameter_hash == \
         robot.geometry.parameter_hash
+
+
+def test_robot_file_proper_range_is_attached_on_load(tmp_path, capsys):
+    """``proper_range:`` in a robot file (a result path relative to the file, or inline) is
+    attached when the robot loads, so check, limits and codegen use it without ``--range``;
+    a missing file, another robot's range and a bad box are one-line errors naming the robot
+    file and the field."""
+    import re
+
+    from rss6opt.cli import main as cli
+
+    from .problems import input_error_line
+
+    result = ROOT / "results" / "max_range_reachy_mini" / "result.json"
+    doc = json.loads(result.read_text())
+    sub = tmp_path / "robots"
+    sub.mkdir()
+    f = sub / "reachy.yaml"
+    rel = Path("..") / "range.json"
+    shutil.copy(result, tmp_path / "range.json")
+    f.write_text(REACHY_YAML.read_text() + f"proper_range: {rel.as_posix()}\n")
+    robot = rss6opt.load_robot(f)
+    np.testing.assert_array_equal(robot.limits().proper_range.theta_max, doc["theta_max"])
+    theta = np.array(doc["theta_max"]) * np.array([1.05, 0, 0, 0, 0, 0])
+    assert robot.check_theta(theta).status == CheckStatus.OUTSIDE_PROPER_RANGE
+    assert rss6opt.load_robot(REACHY_YAML).check_theta(theta).status == CheckStatus.OK
+    assert cli(["codegen", str(f), "-o", str(tmp_path / "c")]) == 0
+    capsys.readouterr()
+    header = next((tmp_path / "c").glob("*.h")).read_text()
+    m = re.search(r"#define reachy_mini_RANGE_MAX \{([^}]*)\}", header)
+    np.testing.assert_array_equal([float(v) for v in m.group(1).split(",")], doc["theta_max"])
+    inline = tmp_path / "inline.yaml"
+    inline.write_text(PAPER_YAML.read_text()
+                      + "proper_range: {theta_min: -0.5, theta_max: 0.4, margins: {j1: 0.01}}\n")
+    lim = rss6opt.load_robot(inline).limits()
+    assert lim.proper_range.theta_max.tolist() == [0.4] * 6 and lim.j1_margin == 0.01
+    for case, tail in (("missing", "proper_range: nope.json\n"),
+                       ("other_robot", f"proper_range: {result}\n"),
+                       ("bad_box", "proper_range: {theta_min: 0.5, theta_max: 0.6}\n")):
+        bad = tmp_path / f"{case}.yaml"
+        bad.write_text(PAPER_YAML.read_text() + tail)
+        line = input_error_line(capsys, ["info", str(bad), "--no-home"], bad)
+        assert "proper_range" in line, line

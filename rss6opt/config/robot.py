@@ -419,6 +419,11 @@ class RobotConfig(UnitsScope):
         default=None, min_length=N_CHAINS, max_length=N_CHAINS,
         description="sign(J1) pattern (IK branch per chain); default: the pattern at home",
     )
+    proper_range: str | dict[str, Any] | None = Field(
+        default=None, description="optional proper motion range the robot is operated in: a "
+        "max_range result.json (path relative to this file; it must be verified and computed "
+        "for this robot) or {theta_min, theta_max, margins: {j1, det_j2}} in rad relative to "
+        "theta0; check, check_theta, the tracker's limits and codegen use it")
     model: ModelConfig | None = Field(
         default=None, description="optional shapes and density of the exported simulator "
         "models (rss6opt export)")

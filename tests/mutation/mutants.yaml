@@ -1155,3 +1155,19 @@
   why: the robot file's model radii and density are ignored by the export
   tests:
   - tests/test_export.py::test_model_section_of_the_robot_file_sets_radii_and_density
+- id: robot-file-range-ignored
+  issue: '13'
+  file: rss6opt/robot.py
+  old: "        if cfg.proper_range is not None:\n            robot._attach_file_range(cfg)"
+  new: "        if False:\n            robot._attach_file_range(cfg)"
+  why: a robot file's proper_range is silently ignored, so checks and codegen run without it
+  tests:
+  - tests/test_operator.py::test_robot_file_proper_range_is_attached_on_load
+- id: robot-file-range-path-not-relative
+  issue: '13'
+  file: rss6opt/robot.py
+  old: "            path = Path(src).parent / path"
+  new: "            path = path"
+  why: a robot file's proper_range path is read relative to the working directory
+  tests:
+  - tests/test_operator.py::test_robot_file_proper_range_is_attached_on_load
