@@ -255,12 +255,13 @@ def test_dk_path_refuses_a_start_outside_the_requested_mode():
     assert path.status is Status.WRONG_SOLUTION and path.reached == 0
     assert "not in the requested mode" in path.reason
     assert dk_path(robot, np.zeros(6), target, mirrored).success
-    # dk_paths has no start check of its own: its lockstep mode checks refuse every step, and
-    # the adaptive redo refuses the start.
+    # dk_paths checks the start as dk_path does: nothing is marched, and it says why.
     for fallback in (False, True):
-        out = dk_paths(robot, target[None, :], mirrored, assembly_mode=robot.home.assembly_mode,
-                       fallback=fallback)
-        assert not out["success"][0]
+        out = dk_paths(robot, np.stack([target, np.zeros(6)]), mirrored,
+                       assembly_mode=robot.home.assembly_mode, fallback=fallback)
+        assert not out["success"].any() and (out["steps"] == 0).all()
+        assert all("not in the requested mode" in r for r in out["reason"]), out["reason"]
+    assert dk_paths(robot, target[None, :], mirrored)["success"][0]
 
 
 def test_dk_path_refuses_a_corrector_that_moves_more_than_the_predictor():

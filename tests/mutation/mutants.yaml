@@ -233,8 +233,8 @@
 - id: dk-path-ignores-start-mode
   issue: "12 audit"
   file: rss6opt/formulations/direct_kinematics/continuation.py
-  old: "if not np.array_equal(np.where(j1s >= 0, 1, -1), wm) or (1 if det > 0 else -1) != am:"
-  new: "if not np.array_equal(np.where(j1s >= 0, 1, -1), wm):"
+  old: "            and (1 if det > 0 else -1) == assembly_mode)"
+  new: "            )"
   why: a path asked to follow the home modes would start from a pose in the other assembly mode
   tests: [tests/test_dk.py::test_dk_path_refuses_a_start_outside_the_requested_mode]
 
@@ -1171,3 +1171,11 @@
   why: a robot file's proper_range path is read relative to the working directory
   tests:
   - tests/test_operator.py::test_robot_file_proper_range_is_attached_on_load
+- id: dk-paths-start-mode-unchecked
+  issue: '12'
+  file: rss6opt/formulations/direct_kinematics/continuation.py
+  old: "    if not _in_mode(j1s0, det0, wm, am):   # as dk_path: nothing is marched"
+  new: "    if False:"
+  why: dk_paths marches from a start outside the requested modes without saying so
+  tests:
+  - tests/test_dk.py::test_dk_path_refuses_a_start_outside_the_requested_mode

@@ -169,7 +169,7 @@ def dk_path(robot: Robot, theta_from, theta_to, pose_from, max_step: float = CON
     worst_s = 0.0
     span = float(np.max(np.abs(th_b - th_a)))
     thetas, poses = ([th_a.copy()], [pose.copy()]) if record else ([], [])
-    if not np.array_equal(np.where(j1s >= 0, 1, -1), wm) or (1 if det > 0 else -1) != am:
+    if not _in_mode(j1s, det, wm, am):
         return DKPathResult(pose, Status.WRONG_SOLUTION,
                             "the start pose is not in the requested mode", 0.0, 0, 0, min_j1,
                             min_det, 0.0, time.perf_counter() - t0, thetas, poses)
@@ -243,6 +243,13 @@ def dk_theta_space(robot: Robot, theta, guess, max_step: float = 0.05, min_step:
                    path.steps, t0, "theta_space", mode, Status.FAILED, tol)
 
 
+def _in_mode(j1s, det, working_mode, assembly_mode) -> bool:
+    """Whether a configuration with scaled J1 diagonal ``j1s`` and det J2 ``det`` is in the
+    working mode (sign(J1) pattern) and assembly mode (sign of det J2) asked for."""
+    return (np.array_equal(np.where(np.asarray(j1s) >= 0, 1, -1), working_mode)
+            and (1 if det > 0 else -1) == assembly_mode)
+
+
 def dk_paths(robot: Robot, theta_to: np.ndarray, pose_from, theta_from=None,
              max_step: float = CONT_MAX_STEP, tol: float = DK_TOL_MM,
              jump_ratio: float = CONT_JUMP_RATIO,
@@ -285,6 +292,11 @@ def dk_paths(robot: Robot, theta_to: np.ndarray, pose_from, theta_from=None,
     ok = np.ones(n, bool)
     min_j1 = np.full(n, float(np.min(wm * j1s0)))
     min_det = np.full(n, float(am * det0))
+    if not _in_mode(j1s0, det0, wm, am):   # as dk_path: nothing is marched
+        return {"pose": np.tile(pose0, (n, 1)), "success": np.zeros(n, bool),
+                "min_j1_margin": min_j1, "min_det_margin": min_det,
+                "steps": np.zeros(n, int), "adaptive": np.zeros(n, bool),
+                "reason": ["the start pose is not in the requested mode"] * n}
     d_theta = (theta_to - th_a).T
     for k in range(n_steps):
         th_cur = th_a[:, None] + (k / n_steps) * d_theta
