@@ -1172,7 +1172,7 @@
   tests:
   - tests/test_operator.py::test_robot_file_proper_range_is_attached_on_load
 - id: dk-paths-start-mode-unchecked
-  issue: '12'
+  issue: "12 audit"
   file: rss6opt/formulations/direct_kinematics/continuation.py
   old: "    if not _in_mode(j1s0, det0, wm, am):   # as dk_path: nothing is marched"
   new: "    if False:"
