@@ -148,6 +148,24 @@ def test_sweep_cli_files_and_rerun_reuses(tmp_path, capsys):
     assert again["solved_now"] == 0 and again["reused"] == 4
 
 
+def test_point_key_changes_with_the_answer_not_with_unused_optional_fields():
+    """The key of a point covers the parameters, the base problems and the robot: any change
+    of a value changes it, while an optional field left at None (e.g. a schema field added
+    later) does not, so committed records stay valid."""
+    robot = {"name": "r", "geometry": {"chains": [{"crank_length": 55.0, "theta0": 0.1}]}}
+    base = [{"kind": "max_range", "margins": {"j1": 1e-3}}]
+    key = sweep.point_key({"crank_length": 55.0}, base, robot)
+    with_none = {**robot, "model": None,
+                 "geometry": {"chains": [{**robot["geometry"]["chains"][0], "note": None}]}}
+    assert sweep.point_key({"crank_length": 55.0}, base, with_none) == key
+    other_robot = {**robot, "geometry": {"chains": [{"crank_length": 55.0, "theta0": 0.2}]}}
+    for args in (({"crank_length": 56.0}, base, robot),
+                 ({"crank_length": 55.0}, [{"kind": "max_range", "margins": {"j1": 2e-3}}],
+                  robot),
+                 ({"crank_length": 55.0}, base, other_robot)):
+        assert sweep.point_key(*args) != key
+
+
 def test_shipped_crank_sweep_golden():
     """Regression check of the committed results/sweep_crank (not regenerated: minutes): 8
     verified points, range falling with the crank length; one point re-solved now reproduces its

@@ -141,10 +141,20 @@ def design_points(cfg: SweepProblem) -> list[dict[str, float]]:
     return [dict(zip(names, map(float, low + row * (high - low)), strict=True)) for row in u]
 
 
+def _given(obj: Any) -> Any:
+    """``obj`` without the mapping entries that are ``None`` (optional fields left out), so a
+    new optional field of the schemas does not change the key of a point that does not use it."""
+    if isinstance(obj, dict):
+        return {k: _given(v) for k, v in obj.items() if v is not None}
+    if isinstance(obj, list):
+        return [_given(v) for v in obj]
+    return obj
+
+
 def point_key(params: dict[str, float], bases: list[dict], robot: dict) -> str:
     """Hash of everything that defines a point's answer (params, base problems, robot)."""
-    text = json.dumps({"params": {k: round(v, 12) for k, v in sorted(params.items())},
-                       "bases": bases, "robot": robot}, sort_keys=True, default=str)
+    text = json.dumps(_given({"params": {k: round(v, 12) for k, v in sorted(params.items())},
+                              "bases": bases, "robot": robot}), sort_keys=True, default=str)
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 

@@ -1179,3 +1179,11 @@
   why: dk_paths marches from a start outside the requested modes without saying so
   tests:
   - tests/test_dk.py::test_dk_path_refuses_a_start_outside_the_requested_mode
+- id: sweep-key-counts-unused-fields
+  issue: '16'
+  file: rss6opt/formulations/sweep.py
+  old: "        return {k: _given(v) for k, v in obj.items() if v is not None}"
+  new: "        return {k: _given(v) for k, v in obj.items()}"
+  why: every new optional schema field would invalidate every committed sweep point
+  tests:
+  - tests/test_sweep.py::test_point_key_changes_with_the_answer_not_with_unused_optional_fields
