@@ -27,6 +27,9 @@ class RangeProblem:
 
 
 def build(config: MaxRangeProblem, robot: Robot | None = None) -> RangeProblem:
+    """The build step of ``kind: max_range``: the robot (its home pose found, so a robot that
+    cannot assemble is reported before any work), the bounds, the :class:`RangeSpec` and the
+    sample set ``u_k ∈ [0, 1]⁶``; nothing is solved."""
     robot = robot or Robot.from_config(config.robot)
     robot.home  # noqa: B018 - a robot that cannot assemble is bad input: say so before any work
     lower, upper, _ = config.bounds()

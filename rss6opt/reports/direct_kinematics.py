@@ -17,10 +17,12 @@ COMPARE_HEADERS = ["method", "n", "success", "correct", "wrong solution", "faile
 
 
 def report_solve(result: Result, problem: dk_problem.DKProblem, out_dir: Path) -> list[Path]:
+    """``result.json`` of a direct_kinematics solve."""
     return [write_result(out_dir, "direct_kinematics", problem.config, result)]
 
 
 def report_compare(result: Result, problem: dk_problem.DKProblem, out_dir: Path) -> list[Path]:
+    """``comparison.{json,md,csv,png}`` and the by-distance table of a DK comparison."""
     out_dir = Path(out_dir)
     files = [write_result(out_dir, "direct_kinematics.compare", problem.config, result,
                           name="comparison.json")]

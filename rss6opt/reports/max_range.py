@@ -39,6 +39,7 @@ STUDY_FORMATS = {"theta_max_mean": ".9f", "bound_difference": ".2g", "wall_s": "
 
 def report_solve(result: Result, problem: range_problem.RangeProblem, out_dir: Path
                  ) -> list[Path]:
+    """``result.json``, ``summary.md`` and the PNGs of one max_range solve."""
     out_dir = Path(out_dir)
     # The robot's parameter hash lets Robot.attach_range refuse a range of another robot.
     files = [write_result(out_dir, "max_range", problem.config, result,
@@ -81,6 +82,8 @@ def write_certificate(doc: dict, out_dir: Path, name: str) -> list[Path]:
 
 def report_compare(result: Result, problem: range_problem.RangeProblem, out_dir: Path
                    ) -> list[Path]:
+    """``comparison.{json,md,csv,png}`` (and the sample study's CSV and PNG) of a max_range
+    comparison."""
     out_dir = Path(out_dir)
     files = [write_result(out_dir, "max_range.compare", problem.config, result,
                           name="comparison.json")]

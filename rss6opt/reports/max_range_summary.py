@@ -32,6 +32,7 @@ def _pct(x) -> str:
 
 
 def range_table(v: dict) -> list[str]:
+    """Markdown lines: the range per chain (rad and deg) against the motor limits."""
     lo, hi = np.asarray(v["theta_min"]), np.asarray(v["theta_max"])
     ml = v["motor_limits"]
     lim = np.asarray(ml["theta_limits"])
@@ -46,6 +47,7 @@ def range_table(v: dict) -> list[str]:
 
 
 def binding_lines(v: dict) -> list[str]:
+    """Markdown lines: the binding constraints, their θ and the home-branch pose there."""
     rows = v.get("binding_summary") or []
     if not rows:
         return []
@@ -58,6 +60,7 @@ def binding_lines(v: dict) -> list[str]:
 
 
 def limits_lines(la: dict) -> list[str]:
+    """Markdown lines of the limits analysis (crank-angle box and pose boxes)."""
     lines = []
     tb = la.get("theta_box")
     if tb:

@@ -12,6 +12,7 @@ from ..solve import Result
 
 
 def report(result: Result, built: sweep.SweepBuilt, out_dir: Path) -> list[Path]:
+    """``result.json`` (best designs), ``points.csv``, ``points.md`` and the sweep's PNGs."""
     out_dir = Path(out_dir)
     rows = result.values["points"]
     front = sweep.pareto_front(rows)
