@@ -36,7 +36,7 @@ import numpy as np
 
 from .function import IntervalFunction
 from .linalg import _div, idet, imatvec, isum_products, mag, nonneg_matvec_up, pmatmul, pmatvec
-from .ops import add, down, mul, sub, up
+from .ops import add, div, down, mul, sub, up
 
 __all__ = ["AffineKrawczyk", "LeafBatch"]
 
@@ -53,7 +53,8 @@ class LeafBatch:
     ``score_krawczyk`` (N, m) and ``score_margin`` (N, q, m): how much each θ direction
     contributes to the inclusion residual and to each margin's loss; ``theta_f`` (N, q, m)
     the points where each margin's mean-value form is centred (its monotone-worst corner or
-    face); ``margin_rem`` (N, q) each margin's loss ``|m_x| u`` from the tube's width.
+    face); ``margin_rem`` (N, q) each margin's loss ``|m_x| u`` from the tube's width;
+    ``third_order`` (N,) where b was also taken from the third-order form.
     """
 
     lo: np.ndarray
@@ -74,6 +75,7 @@ class LeafBatch:
     score_margin: np.ndarray
     theta_f: np.ndarray
     margin_rem: np.ndarray
+    third_order: np.ndarray
 
     def slice_at(self, k: np.ndarray, theta: np.ndarray):
         """Enclosure ``(lo, hi)`` of ``x̌ + M (θ − θ̌) + Δ`` of leaves ``k`` at points ``theta``
@@ -154,14 +156,23 @@ class AffineKrawczyk:
     parametric
         Use the affine preconditioner C(θ) (default; off gives the plain parametric Krawczyk
         with a constant preconditioner, for comparison).
+    third_order
+        Where the inclusion fails with the second-order form of b, retry with b also from the
+        third-order form (:meth:`_b_third_order`), intersected with the first (default; off:
+        second order only).
+    third_order_min
+        ... but only when at least this many leaves of the batch failed (the third-order
+        Functions cost ~0.3 s per call whatever the batch size; a few leaves are cheaper to
+        bisect).
     """
 
     def __init__(self, system: ca.Function, margins: ca.Function, kappa_U: float = 1.5,
-                 parametric: bool = True, retries: int = 2):
+                 parametric: bool = True, retries: int = 2, third_order: bool = True,
+                 third_order_min: int = 64):
         n, m = system.numel_in(0), system.numel_in(1)
         self.n, self.m, self.q = n, m, margins.numel_out(0)
-        self.kappa_U, self.parametric = kappa_U, parametric
-        self.retries = retries
+        self.kappa_U, self.parametric, self.third_order = kappa_U, parametric, third_order
+        self.retries, self.third_order_min = retries, third_order_min
         x, th = ca.SX.sym("x", n), ca.SX.sym("theta", m)
         F, mm = system(x, th), margins(x, th)
         self.point = ca.Function("krawczyk_point", [x, th],
@@ -195,6 +206,12 @@ class AffineKrawczyk:
         self.taylor = fn("krawczyk_taylor", [d2Phi, ca.jacobian(ca.vec(dJ), th)],
                          ["d2Phi", "d2J"])
         self.jac_delta = fn("krawczyk_jac_delta", [ca.jacobian(ca.vec(J), d)], ["dJ_delta"])
+        # third order of Φ: Φ'' at the centre, and ∂³Φ_i/∂θ_j∂θ_l∂θ_k over Θ for the pairs
+        # j ≤ l only (the tensor is symmetric); rows [p·n + i], p indexing self.pairs
+        self.pairs = [(j, l) for j in range(m) for l in range(j, m)]
+        d2_pairs = ca.vertcat(*[d2Phi[i + n * j, l] for j, l in self.pairs for i in range(n)])
+        self.hess_centre = fn("krawczyk_hess_centre", [d2Phi], ["d2Phi"])
+        self.taylor3 = fn("krawczyk_taylor3", [ca.jacobian(d2_pairs, th)], ["d3Phi"])
 
     # ---------------------------------------------------------------- float part
     def newton(self, theta: np.ndarray, x0: np.ndarray, iters: int = 6, tol: float = 1e-10):
@@ -324,7 +341,7 @@ class AffineKrawczyk:
         # 1. b ∋ −C(θ) Φ(θ), Φ(θ) ∈ F̌ + Φ'(θ̌) T + ½ Tᵀ Φ''(Θ) T (Taylor, Lagrange remainder)
         C2 = pmatmul(C, H2lo, H2hi)
         s2lo, s2hi = isum_products(*C2, Plo, Phi)
-        s1 = imatvec(*pmatmul(C, P0lo, P0hi), Tlo, Thi)
+        s1 = imatvec(*pmatmul(C, P0lo, P0hi), Tlo, Thi)  # C₀ Φ'(θ̌) T
         nlo, nhi = add(*add(*pmatvec(C, F0lo, F0hi), *s1), 0.5 * s2lo, 0.5 * s2hi)
         f2 = isum_products(H2lo, H2hi, Plo, Phi)
         fmag = up(mag(F0lo, F0hi) + mag(*imatvec(P0lo, P0hi, Tlo, Thi)) + 0.5 * mag(*f2))
@@ -360,15 +377,33 @@ class AffineKrawczyk:
         #    where u came out wider than u_U, widen u_U and retry
         u_U = self.kappa_U * np.nan_to_num(bmag, nan=np.inf) + floor
         Amag, u, inclusion, (CJlo, CJhi) = attempt(idx, u_U)
-        for _ in range(self.retries):
-            k = np.flatnonzero(~inclusion & good & np.all(np.isfinite(u) & (u > 0), 1)
-                               & np.any(u > u_U, 1))
-            if not len(k):
-                break
-            uU = 1.25 * u[k]
-            Amag[k], u[k], inclusion[k], CJk = attempt(k, uU)
-            u_U[k] = uU
+        order3 = np.zeros(N, bool)
+
+        def retry(rows):
+            for _ in range(self.retries):
+                k = rows[~inclusion[rows] & good[rows]
+                         & np.all(np.isfinite(u[rows]) & (u[rows] > 0), 1)
+                         & np.any(u[rows] > u_U[rows], 1)]
+                if not len(k):
+                    break
+                uU = 1.25 * u[k]
+                Amag[k], u[k], inclusion[k], CJk = attempt(k, uU)
+                u_U[k] = uU
+                CJlo[k], CJhi[k] = CJk
+
+        retry(idx)
+        k = np.flatnonzero(~inclusion & good) if self.third_order else idx[:0]
+        if len(k) >= max(self.third_order_min, 1):
+            # b from the third-order form too: both enclose −C(θ)Φ(θ), so does the intersection
+            b3lo, b3hi = self._b_third_order(k, x, c, M, C, lo, hi, Tlo, Thi, Plo, Phi,
+                                             F0lo, F0hi, s1, ext)
+            blo[k], bhi[k] = np.maximum(blo[k], b3lo), np.minimum(bhi[k], b3hi)
+            bmag[k] = mag(blo[k], bhi[k])
+            u_U[k] = self.kappa_U * np.nan_to_num(bmag[k], nan=np.inf) + floor[k]
+            Amag[k], u[k], inclusion[k], CJk = attempt(k, u_U[k])
             CJlo[k], CJhi[k] = CJk
+            retry(k)
+            order3[k] = True
         # 4. margins on g(θ, δ) = m(x̌ + M T + δ, θ), G = m_x M + m_θ over the tube
         tube_lo, tube_hi = affine_model(x, M, Tlo, Thi, u)
         (mxlo, mxhi), (mtlo, mthi) = self.margin_partials((tube_lo, tube_hi), (lo, hi))
@@ -401,4 +436,37 @@ class AffineKrawczyk:
                          / np.maximum(bmag, 1e-300)[:, :, None], axis=1)
         score_m = mag(Glo, Ghi) * h[:, None, :] * (th_f == c[:, None, :])
         return LeafBatch(lo, hi, c, x, C, M, u, ok_newton, inclusion, margin_lo,
-                         det_lo, det_hi, tube_lo, tube_hi, score_k, score_m, th_f, rem)
+                         det_lo, det_hi, tube_lo, tube_hi, score_k, score_m, th_f, rem,
+                         order3)
+
+    def _b_third_order(self, k, x, c, M, C, lo, hi, Tlo, Thi, Plo, Phi, F0lo, F0hi, s1, ext):
+        """b ∋ −C(θ) Φ(θ) for leaves k from the third-order Taylor form with Lagrange
+        remainder, ``Φ(θ) ∈ Φ(θ̌) + Φ'(θ̌) T + ½ Tᵀ Φ''(θ̌) T + ⅙ Σ_jlk Φ'''_jlk(Θ) T_j T_l T_k``.
+
+        The point matrix C₀ multiplies every coefficient (``C₀ Φ''(θ̌)``, ``C₀ Φ'''(Θ)``)
+        before any magnitude is taken; the symmetric third-order sum runs over pairs j ≤ l
+        (weight 2 off the diagonal, exact in floats) and all k, with ``T_j T_l`` from
+        ``Plo, Phi`` (``T_j² ≥ 0``); ``s1 ∋ C₀ Φ'(θ̌) T`` and ``ext ≥ |Σ_j T_j C_j Φ(θ)|`` are
+        those of the second-order form. Returns ``(lo, hi)`` (K, n).
+        """
+        K, n, m = len(k), self.n, self.m
+        zero_d = np.zeros((K, n))
+        args = (x[k], c[k], M[k])
+        (H2lo, H2hi), = self.hess_centre(*args, c[k], zero_d)
+        C2 = pmatmul(C[k], *_unvec(H2lo, H2hi, n, m))  # C₀ Φ''(θ̌): [i, j·m + l]
+        s2lo, s2hi = isum_products(*C2, Plo[k], Phi[k])
+        (H3lo, H3hi), = self.taylor3(*args, (lo[k], hi[k]), zero_d)  # (K, pairs·n, m)
+        npair = len(self.pairs)
+        H3lo, H3hi = (a.reshape(K, npair, n, m).transpose(0, 2, 1, 3).reshape(K, n, -1)
+                      for a in (H3lo, H3hi))  # [i, p·m + k] = ∂³Φ_i/∂θ_j∂θ_l∂θ_k, p = (j, l)
+        C3 = pmatmul(C[k], H3lo, H3hi)
+        pj = np.array([j * m + l for j, l in self.pairs])
+        w = np.array([1.0 if j == l else 2.0 for j, l in self.pairs])[None, :, None]
+        Qlo, Qhi = mul(w * Plo[k, 0][:, pj, None], w * Phi[k, 0][:, pj, None],
+                       Tlo[k][:, None, :], Thi[k][:, None, :])  # w_p T_j T_l T_k
+        s3lo, s3hi = isum_products(*C3, Qlo.reshape(K, 1, -1), Qhi.reshape(K, 1, -1))
+        s3lo, s3hi = div(s3lo, s3hi, 6.0, 6.0)
+        nlo, nhi = add(*add(*pmatvec(C[k], F0lo[k], F0hi[k]), s1[0][k], s1[1][k]),
+                       0.5 * s2lo, 0.5 * s2hi)
+        nlo, nhi = add(nlo, nhi, s3lo, s3hi)
+        return down(-nhi - ext[k]), up(-nlo + ext[k])

@@ -95,8 +95,30 @@ class ArbRechecker:
         self.centre = ArbFunction(kraw.centre.f, endpoint=True)
         self.taylor = ArbFunction(kraw.taylor.f, endpoint=True)
         self.jac_delta = ArbFunction(kraw.jac_delta.f, endpoint=True)
+        self.third_order = kraw.third_order
+        if self.third_order:
+            self.hess_centre = ArbFunction(kraw.hess_centre.f, endpoint=True)
+            self.taylor3 = ArbFunction(kraw.taylor3.f, endpoint=True)
         self.partials = ArbFunction(kraw.margin_partials.f, endpoint=True)
         self.values = ArbFunction(kraw.margin_values.f, endpoint=True)
+
+    def _b3(self, xs, cs, Mv, Th, T, P, Cp, F0, P0, ext):
+        """b from the third-order Taylor form (``AffineKrawczyk._b_third_order``): C₀ Φ(θ̌) +
+        C₀ Φ'(θ̌) T + ½ Σ_jl C₀ Φ''_jl(θ̌) T_j T_l + ⅙ Σ_jlk C₀ Φ'''_jlk(Θ) T_j T_l T_k, the
+        full sum over (j, l, k) here (no pairing), and the rest ``± ext``."""
+        n, m = self.kraw.n, self.kraw.m
+        zero = [arb(0)] * n
+        H2 = _obj(self.hess_centre(xs, cs, Mv, cs, zero)[0], n * m, m)  # [i + n j, l]
+        H3 = _obj(self.taylor3(xs, cs, Mv, Th, zero)[0], len(self.kraw.pairs) * n, m)
+        pair = {jl: p for p, jl in enumerate(self.kraw.pairs)}
+        s = Cp @ F0 + (Cp @ P0) @ T
+        s = s + sum(Cp @ H2[np.arange(n) + n * j, l] * P[j, l]
+                    for j in range(m) for l in range(m)) / 2
+        s3 = sum(Cp @ H3[np.arange(n) + n * pair[min(j, l), max(j, l)], k] * (P[j, l] * T[k])
+                 for j in range(m) for l in range(m) for k in range(m))
+        s = s + s3 / 6
+        return np.array([-(s[i]) + arb(0).union(ext[i]).union(-ext[i]) for i in range(n)],
+                        dtype=object)
 
     def leaf(self, lo, hi, x, C, M, u) -> dict:
         """Re-check one leaf: ``inclusion`` (bool), ``margin_lo`` (q lower bounds, floats
@@ -149,6 +171,9 @@ class ArbRechecker:
         ext = Cj_mag @ fmag
         b = np.array([-(n0[i]) + arb(0).union(ext[i]).union(-ext[i]) for i in range(n)],
                      dtype=object)
+        if self.third_order:
+            b = np.array([b[i].intersection(b3[i]) for b3 in [self._b3(
+                xs, cs, Mv, Th, T, P, Cp, F0, P0, ext)] for i in range(n)], dtype=object)
         # 2. A = I − C(θ) J(θ, δ) over Θ × Δ
         dJ = np.empty((m, n, n), dtype=object)
         for j in range(m):
