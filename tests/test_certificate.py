@@ -71,6 +71,71 @@ def test_solution_lies_in_the_proved_tube_exactly():
     assert np.all(L.u[:, 0] <= 1.2 * h**2 + 1e-9)
 
 
+def _toy2(expr_fn, **options):
+    x, t = ca.SX.sym("x", 1), ca.SX.sym("t", 2)
+    return AffineKrawczyk(ca.Function("F", [x, t], [expr_fn(x, t)]),
+                          ca.Function("m", [x, t], [x]), **options)
+
+
+def _cube_leaves(n=100, seed=0):
+    """Leaves of x − (θ₁ + θ₂)³ = 0: centres, half-widths and exact solutions there."""
+    rng = np.random.default_rng(seed)
+    c = rng.uniform(-1, 1, (n, 2))
+    c[:4] = 0.0  # where the model is exactly flat and the remainder exactly (T₁ + T₂)³
+    h = rng.uniform(0.01, 0.3, (n, 1)) * np.ones((1, 2))
+    return c, h, np.sum(c, axis=1, keepdims=True) ** 3
+
+
+def test_third_order_form_is_tight_and_contains_the_solution():
+    """x − (θ₁ + θ₂)³ = 0 with C₀ = 1, C_j = 0: the affine model misses the solution by
+    b = 3σ̌τ² + τ³ (σ̌ = θ̌₁ + θ̌₂, τ = T₁ + T₂). The third-order form encloses τ³ as
+    ⅙·6·Σ w_p |T_j T_l| |T_k| = (2h)³ (weights 2 off the diagonal), exactly the deviation at
+    the corner (h, h) of a leaf centred at 0, where the second-order form gives 3× that. So
+    dropping the cubic term, its weights or the ⅙, or Φ''(θ̌), lets the exact solution out;
+    not using the third-order form leaves the tube 3× wider."""
+    c, h, x0 = _cube_leaves()
+    K = _toy2(lambda x, t: x - (t[0] + t[1]) ** 3, third_order="always")
+    L = K.check(c - h, c + h, x0)
+    assert L.inclusion.all() and L.third_order.all()
+    for s1, s2 in [(1, 1), (-1, -1), (1, -1), (0.5, 1), (-1, 0.3), (0, 0)]:
+        th = c + np.array([s1, s2]) * h
+        model = L.x[:, 0] + np.einsum("nj,nj->n", L.M[:, 0], th - L.c)
+        assert np.all(np.abs(np.sum(th, axis=1) ** 3 - model) <= L.u[:, 0])
+    tau = 2 * h[:4, 0]
+    assert np.all(L.u[:4, 0] <= 1.2 * tau**3 + 1e-9)  # tight: the third order was used
+    off = _toy2(lambda x, t: x - (t[0] + t[1]) ** 3, third_order="off").check(
+        c[:4] - h[:4], c[:4] + h[:4], x0[:4])
+    assert np.all(off.u[:, 0] > 2.5 * tau**3)  # ... and the second order alone is 3× wider
+
+
+def test_third_order_only_where_the_second_order_fails():
+    """x + x²/2 = g(θ) = 0.3 sin³(3(θ₁ + θ₂)) + 0.1 θ₁: with ``"failed"`` the third-order
+    form is tried exactly on the leaves whose inclusion fails at second order, proves some of
+    them, and their tubes hold the exact solution ``x = √(1 + 2g) − 1``."""
+    def f(x, t):
+        return x + 0.5 * x**2 - 0.3 * ca.sin(3 * (t[0] + t[1])) ** 3 - 0.1 * t[0]
+
+    def exact(th):
+        return np.sqrt(1 + 2 * (0.3 * np.sin(3 * th.sum(1)) ** 3 + 0.1 * th[:, 0])) - 1
+
+    rng = np.random.default_rng(1)
+    c = rng.uniform(-1, 1, (200, 2))
+    h = rng.uniform(0.02, 0.2, (200, 1)) * np.ones((1, 2))
+    L = _toy2(f, third_order="failed", third_order_min=1).check(c - h, c + h, exact(c)[:, None])
+    L2 = _toy2(f, third_order="off").check(c - h, c + h, exact(c)[:, None])
+    assert np.array_equal(L.third_order, ~L2.inclusion)
+    assert np.all(L.inclusion >= L2.inclusion) and np.sum(L.inclusion & ~L2.inclusion) >= 3
+    ok = np.flatnonzero(L.inclusion)
+    for s in [(1, 1), (-1, -1), (1, -1), (-0.7, 0.2)]:
+        th = c[ok] + np.array(s) * h[ok]
+        model = L.x[ok, 0] + np.einsum("nj,nj->n", L.M[ok, 0], th - L.c[ok])
+        assert np.all(np.abs(exact(th) - model) <= L.u[ok, 0])
+    few = slice(0, 60)  # fewer than third_order_min = 64 failures: left to bisection
+    L = _toy2(f, third_order="failed").check(c[few] - h[few], c[few] + h[few],
+                                             exact(c[few])[:, None])
+    assert not L.third_order.any() and np.array_equal(L.inclusion, L2.inclusion[few])
+
+
 def test_inclusion_fails_where_there_is_no_solution():
     """x² − θ = 0 has no real root for θ < 0: boxes reaching below 0 must never pass."""
     K = _toy(lambda x, t: x**2 - t)
@@ -319,6 +384,22 @@ def test_arb_recheck_agrees_and_catches_weakened_leaves():
     lo2 = L.lo[k] - (L.hi[k] - L.lo[k])
     out = rc.leaf(lo2, L.hi[k], L.x[k], L.C[k], L.M[k], L.u[k])
     assert not out["inclusion"]
+
+
+def test_arb_recheck_uses_the_third_order_form_soundly():
+    """The arb re-check of x − (θ₁ + θ₂)³ = 0 on [−h, h]²: the exact deviation of the affine
+    model reaches (2h)³ at the corners, so a tube of 0.95·(2h)³ must fail in arb (a weakened
+    arb third-order term would pass it), and one of 1.1·(2h)³ passes only with the third
+    order (the second order alone needs 3× that)."""
+    K = _toy2(lambda x, t: x - (t[0] + t[1]) ** 3, third_order="always")
+    rc = ArbRechecker(K)
+    h = 0.2
+    lo, hi, x, C, M = np.full(2, -h), np.full(2, h), np.zeros(1), np.eye(1), np.zeros((1, 2))
+    dev = (2 * h) ** 3
+    assert rc.leaf(lo, hi, x, C, M, np.array([1.1 * dev]))["inclusion"]
+    assert not rc.leaf(lo, hi, x, C, M, np.array([0.95 * dev]))["inclusion"]
+    rc.third_order = False
+    assert not rc.leaf(lo, hi, x, C, M, np.array([1.1 * dev]))["inclusion"]
 
 
 # ---------------------------------------------------------------- CLI

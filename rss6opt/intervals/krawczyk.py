@@ -157,18 +157,21 @@ class AffineKrawczyk:
         Use the affine preconditioner C(θ) (default; off gives the plain parametric Krawczyk
         with a constant preconditioner, for comparison).
     third_order
-        Where the inclusion fails with the second-order form of b, retry with b also from the
-        third-order form (:meth:`_b_third_order`), intersected with the first (default; off:
-        second order only).
+        ``"failed"`` (default): where the inclusion fails with the second-order form of b,
+        retry with b also from the third-order form (:meth:`_b_third_order`), intersected with
+        the first; ``"always"``: on every leaf; ``"off"``: second order only.
     third_order_min
-        ... but only when at least this many leaves of the batch failed (the third-order
-        Functions cost ~0.3 s per call whatever the batch size; a few leaves are cheaper to
-        bisect).
+        With ``"failed"``, only when at least this many leaves of the batch failed (the
+        third-order Functions cost ~0.3 s per call whatever the batch size; a few leaves are
+        cheaper to bisect).
     """
 
     def __init__(self, system: ca.Function, margins: ca.Function, kappa_U: float = 1.5,
-                 parametric: bool = True, retries: int = 2, third_order: bool = True,
+                 parametric: bool = True, retries: int = 2, third_order: str = "failed",
                  third_order_min: int = 64):
+        if third_order not in ("off", "failed", "always"):
+            raise ValueError(f"third_order must be 'off', 'failed' or 'always', got "
+                             f"{third_order!r}")
         n, m = system.numel_in(0), system.numel_in(1)
         self.n, self.m, self.q = n, m, margins.numel_out(0)
         self.kappa_U, self.parametric, self.third_order = kappa_U, parametric, third_order
@@ -392,8 +395,9 @@ class AffineKrawczyk:
                 CJlo[k], CJhi[k] = CJk
 
         retry(idx)
-        k = np.flatnonzero(~inclusion & good) if self.third_order else idx[:0]
-        if len(k) >= max(self.third_order_min, 1):
+        k = {"off": idx[:0], "failed": np.flatnonzero(~inclusion & good),
+             "always": idx}[self.third_order]
+        if len(k) and (len(k) >= self.third_order_min or self.third_order == "always"):
             # b from the third-order form too: both enclose −C(θ)Φ(θ), so does the intersection
             b3lo, b3hi = self._b_third_order(k, x, c, M, C, lo, hi, Tlo, Thi, Plo, Phi,
                                              F0lo, F0hi, s1, ext)

@@ -95,7 +95,7 @@ class ArbRechecker:
         self.centre = ArbFunction(kraw.centre.f, endpoint=True)
         self.taylor = ArbFunction(kraw.taylor.f, endpoint=True)
         self.jac_delta = ArbFunction(kraw.jac_delta.f, endpoint=True)
-        self.third_order = kraw.third_order
+        self.third_order = kraw.third_order != "off"  # both forms, intersected
         if self.third_order:
             self.hess_centre = ArbFunction(kraw.hess_centre.f, endpoint=True)
             self.taylor3 = ArbFunction(kraw.taylor3.f, endpoint=True)

@@ -1171,3 +1171,67 @@
   why: a robot file's proper_range path is read relative to the working directory
   tests:
   - tests/test_operator.py::test_robot_file_proper_range_is_attached_on_load
+- id: third-order-drops-cubic-term
+  issue: '17'
+  file: rss6opt/intervals/krawczyk.py
+  old: "        nlo, nhi = add(nlo, nhi, s3lo, s3hi)"
+  new: "        nlo, nhi = nlo, nhi"
+  why: the third-order form of b would omit its Lagrange remainder (the tube misses the solution)
+  tests:
+  - tests/test_certificate.py::test_third_order_form_is_tight_and_contains_the_solution
+- id: third-order-pair-weights
+  issue: '17'
+  file: rss6opt/intervals/krawczyk.py
+  old: "w = np.array([1.0 if j == l else 2.0 for j, l in self.pairs])"
+  new: "w = np.array([1.0 if j == l else 1.0 for j, l in self.pairs])"
+  why: the symmetric third-order sum over pairs j < l would count each mixed term once, not twice
+  tests:
+  - tests/test_certificate.py::test_third_order_form_is_tight_and_contains_the_solution
+- id: third-order-sixth
+  issue: '17'
+  file: rss6opt/intervals/krawczyk.py
+  old: "s3lo, s3hi = div(s3lo, s3hi, 6.0, 6.0)"
+  new: "s3lo, s3hi = div(s3lo, s3hi, 12.0, 12.0)"
+  why: the third-order remainder would be halved
+  tests:
+  - tests/test_certificate.py::test_third_order_form_is_tight_and_contains_the_solution
+- id: third-order-hessian-off-centre
+  issue: '17'
+  file: rss6opt/intervals/krawczyk.py
+  old: "(H2lo, H2hi), = self.hess_centre(*args, c[k], zero_d)"
+  new: "(H2lo, H2hi), = self.hess_centre(*args, lo[k], zero_d)"
+  why: the second-order coefficient of the third-order form would be taken at a corner, not the centre
+  tests:
+  - tests/test_certificate.py::test_third_order_form_is_tight_and_contains_the_solution
+- id: third-order-union-not-intersection
+  issue: '17'
+  file: rss6opt/intervals/krawczyk.py
+  old: "blo[k], bhi[k] = np.maximum(blo[k], b3lo), np.minimum(bhi[k], b3hi)"
+  new: "blo[k], bhi[k] = np.minimum(blo[k], b3lo), np.maximum(bhi[k], b3hi)"
+  why: the third-order enclosure would never tighten b (sound, but the form is computed for nothing)
+  tests:
+  - tests/test_certificate.py::test_third_order_form_is_tight_and_contains_the_solution
+- id: third-order-never-on-failed-leaves
+  issue: '17'
+  file: rss6opt/intervals/krawczyk.py
+  old: '"failed": np.flatnonzero(~inclusion & good),'
+  new: '"failed": idx[:0],'
+  why: the default mode would never retry a failed leaf with the third-order form
+  tests:
+  - tests/test_certificate.py::test_third_order_only_where_the_second_order_fails
+- id: arb-third-order-sixth
+  issue: '17'
+  file: rss6opt/intervals/krawczyk_arb.py
+  old: "        s = s + s3 / 6"
+  new: "        s = s + s3 / 12"
+  why: the arb re-check's third-order remainder would be halved and pass a tube thinner than the deviation
+  tests:
+  - tests/test_certificate.py::test_arb_recheck_uses_the_third_order_form_soundly
+- id: arb-third-order-unused
+  issue: '17'
+  file: rss6opt/intervals/krawczyk_arb.py
+  old: "b = np.array([b[i].intersection(b3[i]) for b3 in [self._b3("
+  new: "b = np.array([b[i].union(b[i]) for b3 in [self._b3("
+  why: the arb re-check would ignore the third-order form and disagree with leaves proved by it
+  tests:
+  - tests/test_certificate.py::test_arb_recheck_uses_the_third_order_form_soundly
