@@ -89,10 +89,10 @@ def _cube_leaves(n=100, seed=0):
 def test_third_order_form_is_tight_and_contains_the_solution():
     """x − (θ₁ + θ₂)³ = 0 with C₀ = 1, C_j = 0: the affine model misses the solution by
     b = 3σ̌τ² + τ³ (σ̌ = θ̌₁ + θ̌₂, τ = T₁ + T₂). The third-order form encloses τ³ as
-    ⅙·6·Σ w_p |T_j T_l| |T_k| = (2h)³ (weights 2 off the diagonal), exactly the deviation at
-    the corner (h, h) of a leaf centred at 0, where the second-order form gives 3× that. So
-    dropping the cubic term, its weights or the ⅙, or Φ''(θ̌), lets the exact solution out;
-    not using the third-order form leaves the tube 3× wider."""
+    ⅙·6·Σ_t w_t |T_j T_l T_k| = (2h)³ (triples j ≤ l ≤ k, weights 1, 3, 3, 1), exactly the
+    deviation at the corner (h, h) of a leaf centred at 0, where the second-order form gives
+    3× that. So dropping the cubic term, its weights or the ⅙, or Φ''(θ̌), lets the exact
+    solution out; not using the third-order form leaves the tube 3× wider."""
     c, h, x0 = _cube_leaves()
     K = _toy2(lambda x, t: x - (t[0] + t[1]) ** 3, third_order="always")
     L = K.check(c - h, c + h, x0)
@@ -106,6 +106,24 @@ def test_third_order_form_is_tight_and_contains_the_solution():
     off = _toy2(lambda x, t: x - (t[0] + t[1]) ** 3, third_order="off").check(
         c[:4] - h[:4], c[:4] + h[:4], x0[:4])
     assert np.all(off.u[:, 0] > 2.5 * tau**3)  # ... and the second order alone is 3× wider
+
+
+def test_third_order_rest_of_the_affine_preconditioner():
+    """x (1 + aθ) − θ³ = 0 on [−h, h], ah ≤ ½: C₀ = 1, M = 0, C₁ = −a, so −C(θ)Φ(θ) =
+    T³ − aT⁴, whose rest aT⁴ is a third of b; its bound needs |Φ| ≤ |⅙ Φ'''| h³ = h³. The
+    exact solution θ³/(1 + aθ) reaches h³/(1 − ah) = 2h³ at θ = −h; the tube is
+    1.1 (h³ + ah⁴)/(1 − |A|), |A| ≈ (ah)², about 2.2 h³: without the cubic term in |Φ| the
+    rest vanishes and the solution falls out."""
+    a = 2.5
+    x, t = ca.SX.sym("x", 1), ca.SX.sym("t", 1)
+    K = AffineKrawczyk(ca.Function("F", [x, t], [x * (1 + a * t) - t**3]),
+                       ca.Function("m", [x, t], [x]), third_order="always")
+    h = np.array([0.2, 0.19, 0.15])
+    L = K.check(-h[:, None], h[:, None], np.zeros((3, 1)))
+    assert L.inclusion.all()
+    for th in (-h, h, -0.9 * h):
+        exact = th**3 / (1 + a * th)
+        assert np.all(np.abs(exact - (L.x[:, 0] + L.M[:, 0, 0] * th)) <= L.u[:, 0])
 
 
 def test_third_order_only_where_the_second_order_fails():
@@ -400,6 +418,16 @@ def test_arb_recheck_uses_the_third_order_form_soundly():
     assert not rc.leaf(lo, hi, x, C, M, np.array([0.95 * dev]))["inclusion"]
     rc.third_order = False
     assert not rc.leaf(lo, hi, x, C, M, np.array([1.1 * dev]))["inclusion"]
+    # the rest Σ_j T_j C_j Φ: x (1 + aθ) − θ³, the solution's deviation 2h³ at θ = −h
+    a, h = 2.5, 0.2
+    xs, ts = ca.SX.sym("x", 1), ca.SX.sym("t", 1)
+    K = AffineKrawczyk(ca.Function("F", [xs, ts], [xs * (1 + a * ts) - ts**3]),
+                       ca.Function("m", [xs, ts], [xs]), third_order="always")
+    L = K.check(np.array([[-h]]), np.array([[h]]), np.zeros((1, 1)))
+    rc = ArbRechecker(K)
+    args = np.array([-h]), np.array([h]), L.x[0], L.C[0], L.M[0]
+    assert L.inclusion[0] and rc.leaf(*args, L.u[0])["inclusion"]
+    assert not rc.leaf(*args, np.array([0.95 * 2 * h**3]))["inclusion"]
 
 
 # ---------------------------------------------------------------- CLI

@@ -29,6 +29,7 @@ elimination.
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass
 
 import casadi as ca
@@ -209,12 +210,15 @@ class AffineKrawczyk:
         self.taylor = fn("krawczyk_taylor", [d2Phi, ca.jacobian(ca.vec(dJ), th)],
                          ["d2Phi", "d2J"])
         self.jac_delta = fn("krawczyk_jac_delta", [ca.jacobian(ca.vec(J), d)], ["dJ_delta"])
-        # third order of Φ: Φ'' at the centre, and ∂³Φ_i/∂θ_j∂θ_l∂θ_k over Θ for the pairs
-        # j ≤ l only (the tensor is symmetric); rows [p·n + i], p indexing self.pairs
-        self.pairs = [(j, l) for j in range(m) for l in range(j, m)]
-        d2_pairs = ca.vertcat(*[d2Phi[i + n * j, l] for j, l in self.pairs for i in range(n)])
+        # third order of Φ: Φ'' at the centre, and ∂³Φ_i/∂θ_j∂θ_l∂θ_k over Θ for the triples
+        # j ≤ l ≤ k only (the tensor is symmetric; the unused entries of the Jacobian are not
+        # in the Function's graph); entries [t·n + i], t indexing self.triples
+        self.triples = [(j, l, k) for j in range(m) for l in range(j, m) for k in range(l, m)]
+        d3 = ca.jacobian(ca.vec(d2Phi), th)  # [i + n j + n m l, k]
+        d3_tri = ca.vertcat(*[d3[i + n * j + n * m * l, k] for j, l, k in self.triples
+                              for i in range(n)])
         self.hess_centre = fn("krawczyk_hess_centre", [d2Phi], ["d2Phi"])
-        self.taylor3 = fn("krawczyk_taylor3", [ca.jacobian(d2_pairs, th)], ["d3Phi"])
+        self.taylor3 = fn("krawczyk_taylor3", [d3_tri], ["d3Phi"])
 
     # ---------------------------------------------------------------- float part
     def newton(self, theta: np.ndarray, x0: np.ndarray, iters: int = 6, tol: float = 1e-10):
@@ -347,7 +351,8 @@ class AffineKrawczyk:
         s1 = imatvec(*pmatmul(C, P0lo, P0hi), Tlo, Thi)  # C₀ Φ'(θ̌) T
         nlo, nhi = add(*add(*pmatvec(C, F0lo, F0hi), *s1), 0.5 * s2lo, 0.5 * s2hi)
         f2 = isum_products(H2lo, H2hi, Plo, Phi)
-        fmag = up(mag(F0lo, F0hi) + mag(*imatvec(P0lo, P0hi, Tlo, Thi)) + 0.5 * mag(*f2))
+        f1 = up(mag(F0lo, F0hi) + mag(*imatvec(P0lo, P0hi, Tlo, Thi)))  # |Φ̌| + |Φ'(θ̌) T|
+        fmag = up(f1 + 0.5 * mag(*f2))
         ext = nonneg_matvec_up(Cj_mag, fmag)  # |Σ_j T_j C_j Φ| ≤ Σ_j h_j |C_j| |Φ|
         blo, bhi = down(-nhi - ext), up(-nlo + ext)
         bmag = mag(blo, bhi)
@@ -400,7 +405,7 @@ class AffineKrawczyk:
         if len(k) and (len(k) >= self.third_order_min or self.third_order == "always"):
             # b from the third-order form too: both enclose −C(θ)Φ(θ), so does the intersection
             b3lo, b3hi = self._b_third_order(k, x, c, M, C, lo, hi, Tlo, Thi, Plo, Phi,
-                                             F0lo, F0hi, s1, ext)
+                                             F0lo, F0hi, s1, ext, f1, Cj_mag)
             blo[k], bhi[k] = np.maximum(blo[k], b3lo), np.minimum(bhi[k], b3hi)
             bmag[k] = mag(blo[k], bhi[k])
             u_U[k] = self.kappa_U * np.nan_to_num(bmag[k], nan=np.inf) + floor[k]
@@ -443,15 +448,20 @@ class AffineKrawczyk:
                          det_lo, det_hi, tube_lo, tube_hi, score_k, score_m, th_f, rem,
                          order3)
 
-    def _b_third_order(self, k, x, c, M, C, lo, hi, Tlo, Thi, Plo, Phi, F0lo, F0hi, s1, ext):
+    def _b_third_order(self, k, x, c, M, C, lo, hi, Tlo, Thi, Plo, Phi, F0lo, F0hi, s1, ext,
+                       f1, Cj_mag):
         """b ∋ −C(θ) Φ(θ) for leaves k from the third-order Taylor form with Lagrange
         remainder, ``Φ(θ) ∈ Φ(θ̌) + Φ'(θ̌) T + ½ Tᵀ Φ''(θ̌) T + ⅙ Σ_jlk Φ'''_jlk(Θ) T_j T_l T_k``.
 
         The point matrix C₀ multiplies every coefficient (``C₀ Φ''(θ̌)``, ``C₀ Φ'''(Θ)``)
-        before any magnitude is taken; the symmetric third-order sum runs over pairs j ≤ l
-        (weight 2 off the diagonal, exact in floats) and all k, with ``T_j T_l`` from
-        ``Plo, Phi`` (``T_j² ≥ 0``); ``s1 ∋ C₀ Φ'(θ̌) T`` and ``ext ≥ |Σ_j T_j C_j Φ(θ)|`` are
-        those of the second-order form. Returns ``(lo, hi)`` (K, n).
+        before any magnitude is taken; the symmetric third-order sum runs over triples
+        j ≤ l ≤ k with weight the number of their distinct permutations (1, 3 or 6), with
+        ``T_j T_l T_k`` enclosed as the product of ``T_j T_l`` (``Plo, Phi``, ``T_j² ≥ 0``) and
+        ``T_k``; ``s1 ∋ C₀ Φ'(θ̌) T`` is that of the second-order form. The rest
+        ``|Σ_j T_j C_j Φ(θ)| ≤ Σ_j h_j |C_j| |Φ(θ)|`` (``Cj_mag`` ≥ Σ_j h_j |C_j|) takes the
+        smaller of ``ext`` (the second-order bound) and the same product with
+        ``|Φ(θ)| ≤ f1 + ½ |Φ''(θ̌)[T, T]| + ⅙ |Φ'''(Θ)[T, T, T]|`` (``f1 ≥ |Φ(θ̌)| + |Φ'(θ̌) T|``).
+        Returns ``(lo, hi)`` (K, n).
         """
         K, n, m = len(k), self.n, self.m
         zero_d = np.zeros((K, n))
@@ -459,18 +469,23 @@ class AffineKrawczyk:
         (H2lo, H2hi), = self.hess_centre(*args, c[k], zero_d)
         C2 = pmatmul(C[k], *_unvec(H2lo, H2hi, n, m))  # C₀ Φ''(θ̌): [i, j·m + l]
         s2lo, s2hi = isum_products(*C2, Plo[k], Phi[k])
-        (H3lo, H3hi), = self.taylor3(*args, (lo[k], hi[k]), zero_d)  # (K, pairs·n, m)
-        npair = len(self.pairs)
-        H3lo, H3hi = (a.reshape(K, npair, n, m).transpose(0, 2, 1, 3).reshape(K, n, -1)
-                      for a in (H3lo, H3hi))  # [i, p·m + k] = ∂³Φ_i/∂θ_j∂θ_l∂θ_k, p = (j, l)
+        (H3lo, H3hi), = self.taylor3(*args, (lo[k], hi[k]), zero_d)  # (K, triples·n)
+        H3lo, H3hi = (a.reshape(K, -1, n).transpose(0, 2, 1) for a in (H3lo, H3hi))  # [i, t]
         C3 = pmatmul(C[k], H3lo, H3hi)
-        pj = np.array([j * m + l for j, l in self.pairs])
-        w = np.array([1.0 if j == l else 2.0 for j, l in self.pairs])[None, :, None]
-        Qlo, Qhi = mul(w * Plo[k, 0][:, pj, None], w * Phi[k, 0][:, pj, None],
-                       Tlo[k][:, None, :], Thi[k][:, None, :])  # w_p T_j T_l T_k
-        s3lo, s3hi = isum_products(*C3, Qlo.reshape(K, 1, -1), Qhi.reshape(K, 1, -1))
+        tri = np.array(self.triples)
+        w = np.array([float(len(set(itertools.permutations(t)))) for t in self.triples])
+        Qlo, Qhi = mul(Plo[k, 0][:, tri[:, 0] * m + tri[:, 1]],
+                       Phi[k, 0][:, tri[:, 0] * m + tri[:, 1]],
+                       Tlo[k][:, tri[:, 2]], Thi[k][:, tri[:, 2]])
+        Qlo, Qhi = mul(Qlo, Qhi, w, w)  # w_t T_j T_l T_k (outward: 3 and 6 are not exact)
+        s3lo, s3hi = isum_products(*C3, Qlo[:, None, :], Qhi[:, None, :])
         s3lo, s3hi = div(s3lo, s3hi, 6.0, 6.0)
         nlo, nhi = add(*add(*pmatvec(C[k], F0lo[k], F0hi[k]), s1[0][k], s1[1][k]),
                        0.5 * s2lo, 0.5 * s2hi)
         nlo, nhi = add(nlo, nhi, s3lo, s3hi)
-        return down(-nhi - ext[k]), up(-nlo + ext[k])
+        # the same sums without C₀ bound |Φ(θ)| for the rest Σ_j T_j C_j Φ(θ)
+        f2 = isum_products(*_unvec(H2lo, H2hi, n, m), Plo[k], Phi[k])
+        f3 = div(*isum_products(H3lo, H3hi, Qlo[:, None, :], Qhi[:, None, :]), 6.0, 6.0)
+        fmag = up(f1[k] + 0.5 * mag(*f2) + mag(*f3))
+        e = np.minimum(ext[k], nonneg_matvec_up(Cj_mag[k], fmag))
+        return down(-nhi - e), up(-nlo + e)

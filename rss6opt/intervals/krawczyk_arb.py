@@ -102,22 +102,30 @@ class ArbRechecker:
         self.partials = ArbFunction(kraw.margin_partials.f, endpoint=True)
         self.values = ArbFunction(kraw.margin_values.f, endpoint=True)
 
-    def _b3(self, xs, cs, Mv, Th, T, P, Cp, F0, P0, ext):
+    def _b3(self, xs, cs, Mv, Th, T, P, Cp, F0, P0, ext, Cj_mag):
         """b from the third-order Taylor form (``AffineKrawczyk._b_third_order``): C₀ Φ(θ̌) +
         C₀ Φ'(θ̌) T + ½ Σ_jl C₀ Φ''_jl(θ̌) T_j T_l + ⅙ Σ_jlk C₀ Φ'''_jlk(Θ) T_j T_l T_k, the
-        full sum over (j, l, k) here (no pairing), and the rest ``± ext``."""
+        full sum over (j, l, k) here (no weights), and the rest ``± min(ext, Cj_mag |Φ|)``
+        with ``|Φ|`` from the same third-order form without C₀."""
         n, m = self.kraw.n, self.kraw.m
         zero = [arb(0)] * n
         H2 = _obj(self.hess_centre(xs, cs, Mv, cs, zero)[0], n * m, m)  # [i + n j, l]
-        H3 = _obj(self.taylor3(xs, cs, Mv, Th, zero)[0], len(self.kraw.pairs) * n, m)
-        pair = {jl: p for p, jl in enumerate(self.kraw.pairs)}
+        H3 = self.taylor3(xs, cs, Mv, Th, zero)[0]  # [t n + i], t over the sorted triples
+        tri = {jlk: t for t, jlk in enumerate(self.kraw.triples)}
         s = Cp @ F0 + (Cp @ P0) @ T
         s = s + sum(Cp @ H2[np.arange(n) + n * j, l] * P[j, l]
                     for j in range(m) for l in range(m)) / 2
-        s3 = sum(Cp @ H3[np.arange(n) + n * pair[min(j, l), max(j, l)], k] * (P[j, l] * T[k])
+        s3 = sum(Cp @ np.array([H3[n * tri[tuple(sorted((j, l, k)))] + i] for i in range(n)],
+                               dtype=object) * (P[j, l] * T[k])
                  for j in range(m) for l in range(m) for k in range(m))
         s = s + s3 / 6
-        return np.array([-(s[i]) + arb(0).union(ext[i]).union(-ext[i]) for i in range(n)],
+        f2 = sum(H2[np.arange(n) + n * j, l] * P[j, l] for j in range(m) for l in range(m))
+        f3 = sum(np.array([H3[n * tri[tuple(sorted((j, l, k)))] + i] for i in range(n)],
+                          dtype=object) * (P[j, l] * T[k])
+                 for j in range(m) for l in range(m) for k in range(m)) / 6
+        ext3 = Cj_mag @ (_mag(F0) + _mag(P0 @ T) + _mag(f2) / 2 + _mag(f3))
+        e = [ext3[i] if ext3[i] < ext[i] else ext[i] for i in range(n)]
+        return np.array([-(s[i]) + arb(0).union(e[i]).union(-e[i]) for i in range(n)],
                         dtype=object)
 
     def leaf(self, lo, hi, x, C, M, u) -> dict:
@@ -173,7 +181,8 @@ class ArbRechecker:
                      dtype=object)
         if self.third_order:
             b = np.array([b[i].intersection(b3[i]) for b3 in [self._b3(
-                xs, cs, Mv, Th, T, P, Cp, F0, P0, ext)] for i in range(n)], dtype=object)
+                xs, cs, Mv, Th, T, P, Cp, F0, P0, ext, Cj_mag)] for i in range(n)],
+                dtype=object)
         # 2. A = I − C(θ) J(θ, δ) over Θ × Δ
         dJ = np.empty((m, n, n), dtype=object)
         for j in range(m):

@@ -1179,12 +1179,12 @@
   why: the third-order form of b would omit its Lagrange remainder (the tube misses the solution)
   tests:
   - tests/test_certificate.py::test_third_order_form_is_tight_and_contains_the_solution
-- id: third-order-pair-weights
+- id: third-order-triple-weights
   issue: '17'
   file: rss6opt/intervals/krawczyk.py
-  old: "w = np.array([1.0 if j == l else 2.0 for j, l in self.pairs])"
-  new: "w = np.array([1.0 if j == l else 1.0 for j, l in self.pairs])"
-  why: the symmetric third-order sum over pairs j < l would count each mixed term once, not twice
+  old: "w = np.array([float(len(set(itertools.permutations(t)))) for t in self.triples])"
+  new: "w = np.array([1.0 for t in self.triples])"
+  why: the symmetric third-order sum over triples j <= l <= k would count each mixed term once, not 3 or 6 times
   tests:
   - tests/test_certificate.py::test_third_order_form_is_tight_and_contains_the_solution
 - id: third-order-sixth
@@ -1233,5 +1233,21 @@
   old: "b = np.array([b[i].intersection(b3[i]) for b3 in [self._b3("
   new: "b = np.array([b[i].union(b[i]) for b3 in [self._b3("
   why: the arb re-check would ignore the third-order form and disagree with leaves proved by it
+  tests:
+  - tests/test_certificate.py::test_arb_recheck_uses_the_third_order_form_soundly
+- id: third-order-rest-drops-cubic
+  issue: '17'
+  file: rss6opt/intervals/krawczyk.py
+  old: "        fmag = up(f1[k] + 0.5 * mag(*f2) + mag(*f3))"
+  new: "        fmag = up(f1[k] + 0.5 * mag(*f2))"
+  why: the bound of |Phi| in the rest sum_j T_j C_j Phi would omit its third-order remainder
+  tests:
+  - tests/test_certificate.py::test_third_order_rest_of_the_affine_preconditioner
+- id: arb-third-order-rest-drops-cubic
+  issue: '17'
+  file: rss6opt/intervals/krawczyk_arb.py
+  old: "ext3 = Cj_mag @ (_mag(F0) + _mag(P0 @ T) + _mag(f2) / 2 + _mag(f3))"
+  new: "ext3 = Cj_mag @ (_mag(F0) + _mag(P0 @ T) + _mag(f2) / 2)"
+  why: the arb re-check's bound of the rest sum_j T_j C_j Phi would omit the third-order remainder
   tests:
   - tests/test_certificate.py::test_arb_recheck_uses_the_third_order_form_soundly
