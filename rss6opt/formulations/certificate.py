@@ -43,7 +43,9 @@ __all__ = ["RangeCertifier", "Certificate", "largest_certified", "METHOD"]
 METHOD = (
     "interval branch-and-bound over the crank box: per leaf a parametric Krawczyk test with "
     "an affine solution model (tangent M, affine preconditioner C(theta) = C0 + sum_j C_j T_j, "
-    "second-order Taylor forms in theta), proving one DK pose in x(c) + M (theta - c) + Delta "
+    "second-order Taylor forms in theta, and where the inclusion fails on >= 64 leaves of a "
+    "batch a third-order form of the residual intersected with it), proving one DK pose in "
+    "x(c) + M (theta - c) + Delta "
     "for every theta of the leaf; J1 margins by monotone mean-value forms on that tube; "
     "det J2 = det F_p / cos(pitch) with det F_p from interval elimination of C0 J; leaves glued "
     "by point Krawczyk tests at the centres of shared faces and tied to the home pose at "
