@@ -196,6 +196,20 @@ def cmd_certify(args) -> int:
     return EXIT_FAILED
 
 
+def _initial_h(text: str) -> float | str:
+    """``--initial-h``: ``auto`` or a half-width in (0, 1] rad."""
+    if text == "auto":
+        return text
+    try:
+        value = float(text)
+    except ValueError:
+        value = float("nan")
+    if not 0 < value <= 1:
+        raise argparse.ArgumentTypeError(f"expected auto or a half-width in (0, 1] rad, "
+                                         f"got {text!r}")
+    return value
+
+
 def _robot_from_file(path, range_file=None):
     """The :class:`~rss6opt.robot.Robot` of a robot file or of a problem file's ``robot:``,
     with the proper range of the max_range result ``range_file`` attached when given."""
@@ -338,8 +352,9 @@ def build_parser() -> argparse.ArgumentParser:
                    "then records the certificate)")
     p.add_argument("--cpu-limit", type=float, default=600.0, metavar="S",
                    help="CPU seconds per certificate attempt (default 600)")
-    p.add_argument("--initial-h", type=float, default=0.2, metavar="RAD",
-                   help="half-width of the initial grid cells (default 0.2 rad)")
+    p.add_argument("--initial-h", type=_initial_h, default="auto", metavar="RAD|auto",
+                   help="half-width of the initial grid cells (rad), or auto (default): the "
+                   "largest candidate at which most probe cells pass")
     p.add_argument("--shrink-tolerance", type=float, default=0.002, metavar="T",
                    help="bracket of the shrink factor when the box itself fails (default "
                    "0.002)")

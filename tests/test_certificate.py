@@ -542,3 +542,31 @@ def test_split_rule_does_not_slice_leaves():
     assert why == ["j1_chain1", "inclusion"]
     assert dims[0] == 3  # the curvature direction, not the negligible direction 1
     assert dims[1] != 1  # direction 1 is already 8x narrower than the widest
+
+
+def test_initial_h_auto_measures_the_leaf_size_each_robot_needs():
+    """``initial_h: auto`` probes the Krawczyk test on random cells of each candidate grid:
+    the paper robot's 0.2 rad cells pass at once, Reachy Mini's DK is about four times as
+    nonlinear and needs the 6⁶ grid of ~0.045 rad cells at 0.99 of its sampled range (the
+    grid its documented certificate uses, docs/CERTIFICATE.md); and the probe leaves the
+    batch setting of the third-order retry as it was."""
+    import json
+
+    from rss6opt.formulations.certificate import grid_cells
+    from rss6opt.formulations.certificate_problem import choose_initial_h
+    from rss6opt.robot import robot_from_dict
+
+    from .problems import ROOT
+
+    paper = RangeCertifier(paper_robot(), 1e-3, 1e-3)
+    h, tried = choose_initial_h(paper, -0.99 * np.ones(6), 0.99 * np.ones(6))
+    assert h == 0.2 and tried[0]["inclusion_pass_rate"] >= 0.6
+    doc = json.loads((ROOT / "results" / "max_range_reachy_mini" / "result.json").read_text())
+    reachy = RangeCertifier(robot_from_dict(doc["problem"]["robot"]), 1e-3, 1e-3)
+    lo, hi = 0.99 * np.array(doc["theta_min"]), 0.99 * np.array(doc["theta_max"])
+    before = reachy.kraw.third_order_min
+    h, tried = choose_initial_h(reachy, lo, hi)
+    assert reachy.kraw.third_order_min == before
+    assert 0.04 <= h <= 0.05, tried
+    assert all(t["inclusion_pass_rate"] < 0.6 for t in tried[:-1]), tried
+    assert len(grid_cells(lo, hi, h)[0]) == 6**6

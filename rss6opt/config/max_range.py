@@ -149,8 +149,10 @@ class SampleStudy(StrictModel):
 class CertificateSettings(StrictModel):
     """The interval certificate (``method: certificate``; docs/CERTIFICATE.md)."""
 
-    initial_h: Angle = Field(default=0.2, gt=0.0, le=1.0,
-                             description="half-width of the initial grid cells (angle)")
+    initial_h: Literal["auto"] | Annotated[Angle, Field(gt=0.0, le=1.0)] = Field(
+        default="auto", description="half-width of the initial grid cells (angle), or auto: "
+        "the largest of 0.2 ... 0.02 rad at which 60 % of 64 probe cells pass the Krawczyk "
+        "test")
     cpu_limit: float = Field(default=600.0, gt=0.0,
                              description="CPU seconds per certificate attempt")
     shrink_tolerance: float = Field(

@@ -16,27 +16,67 @@ import numpy as np
 from ..intervals.krawczyk_arb import ArbRechecker
 from ..results import versions
 from ..robot import Robot
-from .certificate import METHOD, Certificate, RangeCertifier, largest_certified
+from .certificate import METHOD, Certificate, RangeCertifier, grid_cells, largest_certified
 
-__all__ = ["CertificateOptions", "certify_box", "recheck_leaves", "save_leaves"]
+__all__ = ["CertificateOptions", "certify_box", "choose_initial_h", "recheck_leaves",
+           "save_leaves"]
 
 
 @dataclass
 class CertificateOptions:
     """Settings of a certificate run (see ``verification.certificate`` in the schema).
 
-    ``initial_h`` half-width of the initial grid cells (rad); ``cpu_limit`` CPU seconds per
+    ``initial_h`` half-width of the initial grid cells (rad), or ``"auto"``
+    (:func:`choose_initial_h`); ``cpu_limit`` CPU seconds per
     certificate attempt; ``shrink_tolerance`` the bracket of the shrink factor when the box
     itself cannot be certified; ``recheck`` leaves re-checked with arb (all when negative),
     drawn with ``seed``; ``min_width`` the narrowest leaf (rad) before a box is given up.
     """
 
-    initial_h: float = 0.2
+    initial_h: float | str = "auto"
     cpu_limit: float = 600.0
     shrink_tolerance: float = 0.002
     recheck: int = 200
     seed: int = 0
     min_width: float = 1e-3
+
+
+# Candidate half-widths of the initial grid (rad), largest first; 0.2 suits the paper robot,
+# 0.045 Reachy Mini (docs/CERTIFICATE.md, "Limits").
+INITIAL_H_CANDIDATES = (0.2, 0.14, 0.1, 0.07, 0.05, 0.045, 0.04, 0.035, 0.03, 0.025, 0.02)
+
+
+def choose_initial_h(certifier: RangeCertifier, lo, hi, probes: int = 64,
+                     pass_rate: float = 0.6, seed: int = 0,
+                     candidates=INITIAL_H_CANDIDATES) -> tuple[float, list[dict]]:
+    """The largest candidate half-width (rad) at which the Krawczyk inclusion holds on at
+    least ``pass_rate`` of ``probes`` random cells of the initial grid of ``[lo, hi]``.
+
+    The leaf size is set by how nonlinear the robot's DK is in θ (a cell too large fails and
+    is split, one too small multiplies the cells by ``(h/h')⁶``), so it is measured rather
+    than fixed. Only the grid changes: every leaf is still proved by the same test, so the
+    choice cannot weaken the certificate. The probes see the third-order retry that a full
+    batch of failing leaves gets. Returns ``(h, probes)`` with each candidate's pass rate.
+    """
+    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
+    rng = np.random.default_rng(seed)
+    kraw = certifier.kraw
+    old_min = kraw.third_order_min
+    kraw.third_order_min = 1
+    tried: list[dict] = []
+    try:
+        for h in candidates:
+            c_lo, c_hi = grid_cells(lo, hi, h)
+            idx = rng.choice(len(c_lo), min(probes, len(c_lo)), replace=False)
+            guess, _ = certifier.track(0.5 * (c_lo[idx] + c_hi[idx]))
+            rate = float(np.mean(kraw.check(c_lo[idx], c_hi[idx], guess).inclusion))
+            tried.append({"initial_h": h, "cells": int(len(c_lo)), "probes": int(len(idx)),
+                          "inclusion_pass_rate": rate})
+            if rate >= pass_rate:
+                return h, tried
+    finally:
+        kraw.third_order_min = old_min
+    return candidates[-1], tried
 
 
 def recheck_leaves(certifier: RangeCertifier, cert: Certificate, n: int, seed: int = 0
@@ -113,8 +153,12 @@ def certify_box(robot: Robot, lo, hi, j1_margin: float, det_margin: float,
     lo, hi = np.asarray(lo, float), np.asarray(hi, float)
     certifier = RangeCertifier(robot, j1_margin, det_margin)
     t_cpu, t_wall = time.process_time(), time.perf_counter()
+    h_probes = None
+    initial_h = opt.initial_h
+    if initial_h == "auto":
+        initial_h, h_probes = choose_initial_h(certifier, lo, hi, seed=opt.seed)
     out = largest_certified(certifier, lo, hi, tolerance=opt.shrink_tolerance,
-                            initial_h=opt.initial_h, cpu_limit=opt.cpu_limit,
+                            initial_h=initial_h, cpu_limit=opt.cpu_limit,
                             min_width=opt.min_width, progress=progress)
     cert = out["certificate"]
     recheck = recheck_leaves(certifier, cert, opt.recheck, opt.seed) if cert else None
@@ -135,6 +179,7 @@ def certify_box(robot: Robot, lo, hi, j1_margin: float, det_margin: float,
         "cpu_s": time.process_time() - t_cpu,
         "wall_s": time.perf_counter() - t_wall,
         "settings": vars(opt),
+        "initial_h": {"used": initial_h, "chosen_from_probes": h_probes},
         "timing_note": "CPU time of this process (one thread); the machine was shared with "
                        "other jobs, so wall time is longer",
         "versions": versions(),

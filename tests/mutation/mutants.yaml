@@ -1267,3 +1267,11 @@
   why: the arb re-check's bound of the rest sum_j T_j C_j Phi would omit the third-order remainder
   tests:
   - tests/test_certificate.py::test_arb_recheck_uses_the_third_order_form_soundly
+- id: certificate-initial-h-ignores-probes
+  issue: '17'
+  file: rss6opt/formulations/certificate_problem.py
+  old: "            if rate >= pass_rate:\n                return h, tried"
+  new: "            if True:\n                return h, tried"
+  why: initial_h auto would keep 0.2 rad cells on a robot whose DK needs 0.045 (Reachy Mini), wasting the CPU budget on failing cells
+  tests:
+  - tests/test_certificate.py::test_initial_h_auto_measures_the_leaf_size_each_robot_needs
