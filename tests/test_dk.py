@@ -264,6 +264,22 @@ def test_dk_path_refuses_a_start_outside_the_requested_mode():
     assert dk_paths(robot, target[None, :], mirrored)["success"][0]
 
 
+def test_dk_paths_lockstep_refuses_steps_on_the_other_det_sign(monkeypatch):
+    """The lockstep step rule on its own (the start check bypassed): from the mirrored home,
+    whose det J2 has the other sign, every lockstep step is refused when the home assembly
+    mode is asked for, and accepted for the start's own mode."""
+    from rss6opt.formulations.direct_kinematics import continuation
+
+    robot = paper_robot()
+    mirrored = robot.home.pose * np.array([1, 1, -1, -1, -1, 1])
+    target = np.full(6, 0.1)
+    monkeypatch.setattr(continuation, "_in_mode", lambda *args: True)
+    out = dk_paths(robot, target[None, :], mirrored, assembly_mode=robot.home.assembly_mode,
+                   fallback=False)
+    assert not out["success"][0] and out["min_det_margin"][0] < 0
+    assert dk_paths(robot, target[None, :], mirrored, fallback=False)["success"][0]
+
+
 def test_dk_path_refuses_a_corrector_that_moves_more_than_the_predictor():
     """The jump rule: a corrector moving more than half the predictor is taken for a jump to
     another branch. From a start 2 mm off the closing home pose, the first corrector moves ~2 mm

@@ -227,7 +227,7 @@
   old: "& np.all(wm[:, None] * j1s > -sign_tol, axis=0) & (am * det > -sign_tol))"
   new: "& np.all(wm[:, None] * j1s > -sign_tol, axis=0))"
   why: the batched continuation would follow a branch with the other sign of det J2
-  tests: [tests/test_dk.py::test_dk_path_refuses_a_start_outside_the_requested_mode,
+  tests: [tests/test_dk.py::test_dk_paths_lockstep_refuses_steps_on_the_other_det_sign,
           tests/test_dk.py::test_dk_path_stops_at_the_parallel_singularity_of_the_80_220_design]
 
 - id: dk-path-ignores-start-mode
