@@ -541,6 +541,11 @@ def load_robot(path: str | Path) -> Robot:
     return Robot.from_config(cfg)
 
 
-def robot_from_dict(data: dict) -> Robot:
-    """Build a robot from a mapping with the robot-file schema."""
+def robot_from_dict(data: dict, proper_range: bool = False) -> Robot:
+    """Build a robot from a mapping with the robot-file schema (e.g. the ``problem.robot`` of
+    a result file). Its ``proper_range`` is left out unless asked for: a dumped path is
+    relative to a robot file that is not known here, and rebuilding the robot a result was
+    computed for needs its kinematics, not the range it was operated in."""
+    if not proper_range:
+        data = {k: v for k, v in data.items() if k != "proper_range"}
     return Robot.from_config(load_robot_config(data))

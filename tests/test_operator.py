@@ -625,3 +625,25 @@ def test_robot_file_proper_range_is_attached_on_load(tmp_path, capsys):
         bad.write_text(PAPER_YAML.read_text() + tail)
         line = input_error_line(capsys, ["info", str(bad), "--no-home"], bad)
         assert "proper_range" in line, line
+
+
+def test_robot_file_proper_range_stays_with_that_robot(tmp_path):
+    """A robot file's proper_range is not carried to robots derived from it: a sweep's
+    design points (other geometry, so the range's parameter hash would not match) and the
+    robot rebuilt from a result's ``problem.robot`` (where a relative path means nothing)."""
+    from rss6opt.formulations import sweep
+    from rss6opt.robot import robot_from_dict
+
+    result = ROOT / "results" / "max_range_reachy_mini" / "result.json"
+    shutil.copy(result, tmp_path / "range.json")
+    f = tmp_path / "reachy.yaml"
+    f.write_text(REACHY_YAML.read_text() + "proper_range: range.json\n")
+    robot = rss6opt.load_robot(f)
+    assert robot.proper_range is not None
+    cfg = sweep.apply_parameters(robot.config, {"rod_length": 90.0}, robot.working_mode)
+    assert cfg.proper_range is None and rss6opt.Robot.from_config(cfg).proper_range is None
+    dumped = robot.config.model_dump(mode="json")
+    assert dumped["proper_range"] == "range.json"
+    rebuilt = robot_from_dict(dumped)
+    assert rebuilt.proper_range is None
+    assert rebuilt.geometry.parameter_hash == robot.geometry.parameter_hash

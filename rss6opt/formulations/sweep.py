@@ -120,6 +120,8 @@ def apply_parameters(robot: RobotConfig, params: dict[str, float],
         c["base_joint"], c["platform_joint"] = b.tolist(), a.tolist()
     data["geometry"]["all_chains"] = {}
     data["name"] = f"{robot.name}_sweep"
+    # A design point is another robot: the base robot's proper range is not its range.
+    data.pop("proper_range", None)
     return load_robot_config(data)
 
 

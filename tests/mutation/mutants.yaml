@@ -1275,3 +1275,19 @@
   why: initial_h auto would keep 0.2 rad cells on a robot whose DK needs 0.045 (Reachy Mini), wasting the CPU budget on failing cells
   tests:
   - tests/test_certificate.py::test_initial_h_auto_measures_the_leaf_size_each_robot_needs
+- id: sweep-keeps-base-proper-range
+  issue: '13'
+  file: rss6opt/formulations/sweep.py
+  old: '    data.pop("proper_range", None)'
+  new: '    pass'
+  why: every design point of a sweep over a robot file with a proper_range fails on the range's parameter hash
+  tests:
+  - tests/test_operator.py::test_robot_file_proper_range_stays_with_that_robot
+- id: result-robot-keeps-proper-range
+  issue: '13'
+  file: rss6opt/robot.py
+  old: '        data = {k: v for k, v in data.items() if k != "proper_range"}'
+  new: '        pass'
+  why: certify on a result whose robot file had a relative proper_range fails to find it
+  tests:
+  - tests/test_operator.py::test_robot_file_proper_range_stays_with_that_robot
