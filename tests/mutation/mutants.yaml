@@ -584,9 +584,9 @@
   - tests/test_range_any_robot.py::test_the_sign_test_and_verify_use_the_tolerance
 - id: min-side-bound-dropped
   issue: '16'
-  file: rss6opt/formulations/max_range/sampled_nlp.py
-  old: self.ubx_range = np.r_[np.full(6, -ms), spec.upper]
-  new: self.ubx_range = np.r_[np.zeros(6), spec.upper]
+  file: rss6opt/formulations/max_range/spec.py
+  old: "np.r_[np.full(6, -ms), self.upper]"
+  new: "np.r_[np.zeros(6), self.upper]"
   why: per_chain ignores min_side on the lower bounds (a one-sided box comes back)
   tests:
   - tests/test_range_any_robot.py::test_reachy_per_chain_min_side_moves_both_ways_and_verifies

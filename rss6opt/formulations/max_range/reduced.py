@@ -209,25 +209,11 @@ class ReducedNLP:
                                 {"x": R, "f": f, "g": self.callback(R)}, opts)
         self.lbg = np.tile(tracker.required, len(self.idx))
         self.ubg = np.full(self.n_g, np.inf)
-        # lower ≤ θmin ≤ −min_side, min_side ≤ θmax ≤ upper (common: one r), as SampledNLP.
-        ms = spec.min_side
-        if spec.common:
-            self.lbx = np.array([ms])
-            self.ubx = np.array([spec.max_common])
-        else:
-            self.lbx = np.r_[spec.lower, np.full(6, ms)]
-            self.ubx = np.r_[np.full(6, -ms), spec.upper]
+        self.lbx, self.ubx = spec.range_bounds()
 
     def box(self, x: np.ndarray, clip: bool = False) -> Box:
-        x = np.clip(x, self.lbx, self.ubx) if clip else np.asarray(x, float)
-        if self.spec.common:
-            return Box.symmetric(x[0])
-        return Box(x[0:6].copy(), x[6:12].copy())
-
-    def range_vector(self, box: Box) -> np.ndarray:
-        if self.spec.common:
-            return np.array([float(np.min(np.r_[-box.lo, box.hi]))])
-        return np.r_[box.lo, box.hi]
+        """The box of the range variables ``x``, clipped into the bounds when ``clip``."""
+        return self.spec.box_of_range(np.clip(x, self.lbx, self.ubx) if clip else x)
 
     def evaluate(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Constraint values (7n) and Jacobian (7n × n_range) at ``x`` (memoised)."""
@@ -256,7 +242,7 @@ class ReducedNLP:
         return np.block(blocks)
 
     def solve(self, box0: Box) -> tuple[Box, NLPResult]:
-        out = solve_nlp(self.solver, self.range_vector(box0), lbx=self.lbx, ubx=self.ubx,
+        out = solve_nlp(self.solver, self.spec.range_vector(box0), lbx=self.lbx, ubx=self.ubx,
                         lbg=self.lbg, ubg=self.ubg)
         return self.box(out.x, clip=True), out
 

@@ -66,32 +66,18 @@ class SampledNLP:
         req = spec.required
         self.lbg = np.r_[np.zeros(6 * K), np.tile(req, K)]
         self.ubg = np.r_[np.zeros(6 * K), np.full(7 * K, np.inf)]
-        # Bounds: lower ≤ θmin ≤ −min_side, min_side ≤ θmax ≤ upper (common: one r).
-        ms = spec.min_side
-        if spec.common:
-            self.lbx_range = np.array([ms])
-            self.ubx_range = np.array([spec.max_common])
-        else:
-            self.lbx_range = np.r_[spec.lower, np.full(6, ms)]
-            self.ubx_range = np.r_[np.full(6, -ms), spec.upper]
-
-    def range_vector(self, box: Box) -> np.ndarray:
-        if self.spec.common:
-            return np.array([float(np.min(np.r_[-box.lo, box.hi]))])
-        return np.r_[box.lo, box.hi]
+        self.lbx_range, self.ubx_range = spec.range_bounds()
 
     def box_of(self, x: np.ndarray) -> Box:
         # IPOPT may leave a bound by its relaxation (~1e-8): clip back into the bounds.
-        r = np.clip(x[: self.n_range], self.lbx_range, self.ubx_range)
-        if self.spec.common:
-            return Box.symmetric(r[0])
-        return Box(r[0:6].copy(), r[6:12].copy())
+        return self.spec.box_of_range(
+            np.clip(x[: self.n_range], self.lbx_range, self.ubx_range))
 
     def solve(self, box0: Box, poses0: np.ndarray, lam_g0=None) -> tuple[Box, np.ndarray,
                                                                         NLPResult]:
         """Solve from ``box0`` with sample poses ``poses0`` (K, 6); returns box, poses, raw."""
         home = self.spec.robot.home.pose
-        x0 = np.r_[self.range_vector(box0), (poses0 - home).ravel()]
+        x0 = np.r_[self.spec.range_vector(box0), (poses0 - home).ravel()]
         lbx = np.r_[self.lbx_range, np.full(6 * self.K, -np.inf)]
         ubx = np.r_[self.ubx_range, np.full(6 * self.K, np.inf)]
         out = solve_nlp(self.solver, x0, lbx=lbx, ubx=ubx, lbg=self.lbg, ubg=self.ubg,

@@ -83,6 +83,29 @@ class RangeSpec:
         """Largest common half-width the bounds allow (rad)."""
         return float(np.min(np.r_[-self.lower, self.upper]))
 
+    # ------------------------------------------------ the range variables of the NLPs
+    def range_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """Bounds of the NLPs' range variables: ``[r]`` with ``min_side ≤ r ≤ max_common``
+        (common), else ``[θmin; θmax]`` with ``lower ≤ θmin ≤ −min_side`` and
+        ``min_side ≤ θmax ≤ upper`` (rad, relative to θ0)."""
+        ms = self.min_side
+        if self.common:
+            return np.array([ms]), np.array([self.max_common])
+        return np.r_[self.lower, np.full(6, ms)], np.r_[np.full(6, -ms), self.upper]
+
+    def range_vector(self, box: Box) -> np.ndarray:
+        """The range variables of ``box`` (common: its smallest half-width)."""
+        if self.common:
+            return np.array([float(np.min(np.r_[-box.lo, box.hi]))])
+        return np.r_[box.lo, box.hi]
+
+    def box_of_range(self, x: np.ndarray) -> Box:
+        """The box of the range variables ``x`` (1 or 12 values)."""
+        x = np.asarray(x, float)
+        if self.common:
+            return Box.symmetric(x[0])
+        return Box(x[0:6].copy(), x[6:12].copy())
+
     def ipopt_options(self) -> dict:
         """IPOPT options with the constraint-violation tolerances set to :attr:`tolerance`, so
         an NLP solution meets every margin to the tolerance the checks allow, and no bound
