@@ -26,6 +26,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..config.robot import rpy_matrix
 from ..errors import InputError
 from ..passive import PassiveJoints, quat_mul
 
@@ -35,7 +36,7 @@ if TYPE_CHECKING:  # pragma: no cover
 MM = 1e-3  # metres per millimetre
 
 __all__ = ["MM", "ModelOptions", "ChainModel", "RobotModel", "robot_model", "wrap",
-           "rpy_from_matrix", "matrix_from_rpy", "quat_conj"]
+           "rpy_from_matrix", "quat_conj"]
 
 
 def wrap(a):
@@ -56,15 +57,6 @@ def quat_relative(q_ref, q) -> np.ndarray:
     return -out if out[0] < 0 else out
 
 
-def matrix_from_rpy(roll: float, pitch: float, yaw: float) -> np.ndarray:
-    """URDF's ``rpy``: ``Rz(yaw) Ry(pitch) Rx(roll)``."""
-    cr, sr, cp, sp = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch)
-    cy, sy = math.cos(yaw), math.sin(yaw)
-    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-                     [-sp, cp * sr, cp * cr]])
-
-
 def rpy_from_matrix(R) -> tuple[float, float, float]:
     """``(roll, pitch, yaw)`` with ``R = Rz(yaw) Ry(pitch) Rx(roll)``, exact to rounding.
 
@@ -76,7 +68,7 @@ def rpy_from_matrix(R) -> tuple[float, float, float]:
     R = np.asarray(R, dtype=float)
     pitch = math.atan2(-R[2, 0], math.hypot(R[0, 0], R[1, 0]))
     yaw = math.atan2(R[1, 0], R[0, 0])
-    rest = matrix_from_rpy(0.0, pitch, yaw).T @ R
+    rest = rpy_matrix(0.0, pitch, yaw).T @ R
     roll = math.atan2(rest[2, 1], rest[1, 1])
     return roll, pitch, yaw
 
